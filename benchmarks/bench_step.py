@@ -29,10 +29,12 @@ SCHEMES = {
     # the study's choice and sphillway's default
     "default": {"kernel": "cubic_spline", "coef_h": 0.92, "viscosity": "laminar_sps",
                 "boundary": "repulsive", "integrator": "verlet"},
-    # DualSPHysics 2D dam-break defaults (without delta-SPH, which is issue 3)
+    # DualSPHysics 2D dam-break defaults: Wendland, h = sqrt(2) dx, artificial viscosity 0.02,
+    # Fourtakas delta-SPH 0.1, Verlet every 40, one row of dynamic walls
     "dualsphysics": {"kernel": "wendland", "coef_h": 1.0, "viscosity": "artificial",
-                     "alpha": 0.02, "boundary": "dynamic", "integrator": "verlet",
-                     "n_verlet": 40},
+                     "alpha": 0.02, "boundary": "dynamic", "wall_rows": 1,
+                     "density_filter": "delta_fourtakas", "delta": 0.1,
+                     "integrator": "verlet", "n_verlet": 40},
 }
 
 

@@ -8,12 +8,12 @@ import sphillway
 from sphillway.geometry import Layout
 
 
-def free_blob(integrator, viscosity):
+def free_blob(integrator, viscosity, extra=None):
     case = sphillway.Case.from_dict({
         "case": {"kind": "still_tank"},
         "particles": {"dx": 0.01},
         "physics": {"gravity": 0.0, "integrator": integrator, "viscosity": viscosity,
-                    "c0": 10.0},
+                    "c0": 10.0, **(extra or {})},
         "run": {"t_end": 1.0},
     })
     g = np.arange(20) * 0.01
@@ -46,3 +46,21 @@ def test_momentum_and_mass_conserved(integrator, viscosity):
     assert np.abs(p1 - p0).max() <= 1e-10 * np.linalg.norm(p0)
     # the blob did move and deform: the test is not trivially satisfied
     assert np.abs(pa.u - 0.3).max() > 1e-4
+
+
+@pytest.mark.parametrize("extra", [{"density_filter": "riemann"},
+                                   {"density_filter": "delta"},
+                                   {"kernel_correction": "kernel"}],
+                         ids=["riemann", "delta", "kernel_correction"])
+def test_momentum_conserved_by_symmetric_corrections(extra):
+    """The Riemann P* and the symmetric kernel-correction factor are the same for (a, b) and
+    (b, a), and δ-SPH only touches continuity: total momentum stays exact."""
+    sim = free_blob("verlet", "laminar", extra)
+    pa = sim.particles
+    p0 = np.array([(pa.mass * pa.u).sum(), (pa.mass * pa.w).sum()])
+    rho0 = pa.rho.copy()
+    for _ in range(100):
+        sim.step()
+    p1 = np.array([(pa.mass * pa.u).sum(), (pa.mass * pa.w).sum()])
+    assert np.abs(p1 - p0).max() <= 1e-10 * np.linalg.norm(p0)
+    assert np.abs(pa.rho - rho0[pa.id]).max() > 1e-3

@@ -121,11 +121,22 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "kernel": Key("cubic_spline", str,
                       choices=("cubic_spline", "wendland", "quadratic", "gaussian")),
         "viscosity": Key("laminar_sps", str, choices=("laminar_sps", "laminar", "artificial")),
-        "boundary": Key("repulsive", str, choices=("repulsive", "dynamic")),
-        "kernel_correction": Key("none", str, choices=("none",),
-                                 doc="kernel / gradient correction (not yet available: only none)"),
-        "density_filter": Key("none", str, choices=("none",),
-                              doc="Shepard / MLS / Riemann / delta-SPH (not yet available: only none)"),
+        "boundary": Key("repulsive", str, choices=("repulsive", "dynamic", "mdbc"),
+                        doc="repulsive (Rogers & Dalrymple), dynamic (Dalrymple & Knio) or "
+                            "mDBC (English et al. 2021) walls"),
+        "kernel_correction": Key("none", str, choices=("none", "kernel", "gradient"),
+                                 doc="zeroth-order kernel correction or kernel gradient "
+                                     "correction"),
+        "density_filter": Key("none", str,
+                              choices=("none", "shepard", "mls", "riemann", "delta",
+                                       "delta_fourtakas"),
+                              doc="Shepard / MLS filter every filter_interval steps, Riemann "
+                                  "solver, or delta-SPH diffusion (Molteni-Colagrossi or "
+                                  "Fourtakas)"),
+        "filter_interval": Key(30, int, lo=1, doc="steps between Shepard / MLS filter passes"),
+        "wall_rows": Key(2, int, lo=1, hi=4,
+                         doc="rows of dynamic wall particles (dx/2 apart, staggered)"),
+        "delta": Key(0.1, float, lo=0.0, hi=1.0, doc="delta-SPH coefficient δ"),
         "integrator": Key("verlet", str, choices=("verlet", "symplectic")),
         "coef_h": Key(0.92, float, lo=0.5, hi=2.0,
                       doc="h = coef_h sqrt(dx² + dz²) (0.92 gives h = 1.3 dx)"),

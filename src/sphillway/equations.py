@@ -24,6 +24,12 @@ __all__ = [
     "sps_stress",
     "xsph_velocity",
     "viscous_time_step_factor",
+    "riemann_star_state",
+    "riemann_continuity",
+    "riemann_pressure_gradient",
+    "delta_sph_diffusion",
+    "hydrostatic_density_difference",
+    "invert_2x2",
 ]
 
 
@@ -116,3 +122,70 @@ def viscous_time_step_factor(h, udotr, inv_r2eta):
     """``|h u_ab·r_ab / (r_ab² + 0.01h²)|`` of the Monaghan & Kos (1999) viscous time-step
     condition."""
     return abs(h * udotr * inv_r2eta)
+
+
+@njit(inline="always", cache=True)
+def riemann_star_state(u_a, u_b, p_a, p_b, z_a, z_b):
+    """Linearised (acoustic) Riemann problem between ``a`` (left) and ``b`` (right) along
+    ``e = (r_b - r_a)/|r_ab|`` (Parshikov 1999; Vila 1999).
+
+    ``u_a, u_b`` are the velocities along ``e`` (``U = u·e``, m/s), ``p`` pressures (Pa),
+    ``z = ρc`` acoustic impedances (kg/m²/s).  Returns ``(U*, P*)``::
+
+        U* = (Z_a U_a + Z_b U_b + P_a - P_b) / (Z_a + Z_b)
+        P* = (Z_b P_a + Z_a P_b + Z_a Z_b (U_a - U_b)) / (Z_a + Z_b)
+
+    Approaching particles (``U_a > U_b``) get ``P*`` above the impedance-weighted mean.
+    """
+    inv = 1.0 / (z_a + z_b)
+    u_star = (z_a * u_a + z_b * u_b + p_a - p_b) * inv
+    p_star = (z_b * p_a + z_a * p_b + z_a * z_b * (u_a - u_b)) * inv
+    return u_star, p_star
+
+
+@njit(inline="always", cache=True)
+def riemann_pressure_gradient(m_b, p_star, rho_a, rho_b):
+    """Vila-form momentum factor ``du_a/dt += -m_b 2P*/(ρ_a ρ_b) ∇_a W_ab``; multiply by
+    ``(gx, gz)``.  For ``P* = P_a = P_b`` and ``ρ_a = ρ_b`` it equals
+    :func:`pressure_gradient`."""
+    return -2.0 * m_b * p_star / (rho_a * rho_b)
+
+
+@njit(inline="always", cache=True)
+def riemann_continuity(vol_b, rho_a, du_star, dw_star, gx, gz):
+    """Vila-form continuity ``dρ_a/dt += 2 ρ_a (m_b/ρ_b) (u_a - u*)·∇_a W_ab``; ``du_star,
+    dw_star`` is ``u_a - u*``.  For equal states ``u* = (u_a + u_b)/2`` along ``e`` and it equals
+    :func:`continuity`."""
+    return 2.0 * rho_a * vol_b * (du_star * gx + dw_star * gz)
+
+
+@njit(inline="always", cache=True)
+def delta_sph_diffusion(delta_h_c0, vol_b, drho_ab, f_ab, r2, inv_r2eta):
+    """δ-SPH density diffusion (Molteni & Colagrossi 2009),
+    ``dρ_a/dt += 2 δ h c0 (m_b/ρ_b) (ρ_a - ρ_b) r_ab·∇_a W_ab / (|r_ab|² + 0.01h²)``
+    (the SPEC form ``m_b (ρ_a/ρ_b - 1)`` written with ``V_b = m_b/ρ_b``).  ``r_ab·∇_a W_ab =
+    F r² < 0``, so the term lowers ``ρ_a`` where ``ρ_a > ρ_b``.  ``drho_ab`` is ``ρ_a - ρ_b``,
+    less its hydrostatic part for the Fourtakas et al. (2019) variant."""
+    return 2.0 * delta_h_c0 * vol_b * drho_ab * f_ab * r2 * inv_r2eta
+
+
+@njit(inline="always", cache=True)
+def hydrostatic_density_difference(rho0, gravity, c0, dz):
+    """Hydrostatic part of ``ρ_a - ρ_b`` for ``dz = z_a - z_b`` (m): ``-ρ0 g dz / c0²``
+    (kg/m³), the Tait relation ``ρ = ρ0 (1 + ρ0 g d/B)^{1/γ}`` linearised; the neglected
+    term is of relative order ``g·2h/c0² ≈ 1e-4``.  Subtracting it (Fourtakas et al. 2019)
+    keeps δ-SPH from diffusing the hydrostatic density gradient, which otherwise pushes still
+    water near walls and the free surface."""
+    return -rho0 * gravity * dz / (c0 * c0)
+
+
+@njit(inline="always", cache=True)
+def invert_2x2(m_xx, m_xz, m_zx, m_zz, tol):
+    """Inverse of ``[[m_xx, m_xz], [m_zx, m_zz]]``; the identity when ``|det| <= tol``
+    (the near-singular fallback of kernel gradient correction).  Returns
+    ``(l_xx, l_xz, l_zx, l_zz)``."""
+    det = m_xx * m_zz - m_xz * m_zx
+    if abs(det) <= tol:
+        return 1.0, 0.0, 0.0, 1.0
+    inv = 1.0 / det
+    return m_zz * inv, -m_xz * inv, -m_zx * inv, m_xx * inv

@@ -1,14 +1,20 @@
 """Composition of the physics terms into one fused neighbour loop per configuration.
 
-:func:`make_interaction` takes the options of a run (kernel, viscosity model) and returns one
-``@njit(parallel=True)`` function that, in a single gather over each particle's neighbours,
-evaluates continuity, the momentum terms, XSPH, the viscous time-step factor and the velocity
-gradient needed by the SPS stress.  The options are Python constants captured by the closure, so
-Numba compiles away the branches of terms that are off: there is no per-pair option test at run
-time.  Compiled loops are cached per configuration (in memory and on disk).
+:func:`make_interaction` takes the options of a run (kernel, viscosity model, density term,
+kernel correction) and returns one ``@njit(parallel=True)`` function that, in a single gather
+over each particle's neighbours, evaluates continuity (standard, Riemann or with δ-SPH
+diffusion), the momentum terms, XSPH, the viscous time-step factor, the velocity gradient needed
+by the SPS stress and the moments needed by the kernel corrections.  The options are Python
+constants captured by the closure, so Numba compiles away the branches of terms that are off:
+there is no per-pair option test at run time.  Compiled loops are cached per configuration (in
+memory and on disk).
 
-The SPS stress is lagged by one force evaluation (as in DualSPHysics): the loop uses the stress
-from the previous evaluation and writes the new one, which saves a second neighbour pass.
+Two per-particle quantities are lagged by one force evaluation to keep a single neighbour pass:
+the SPS stress (as in DualSPHysics) and the kernel-correction factors (the Shepard sum
+``S_a = Σ_b V_b W_ab`` or the gradient-correction matrix ``L_a = M_a⁻¹``).  In one step a
+particle moves about ``CFL·h·|u|/c ≈ 0.03 h``, so the lag changes them by far less than the
+corrections themselves; :func:`sphillway.corrections.correction_factors` computes the
+un-lagged values for the first evaluation.
 """
 
 from __future__ import annotations
@@ -22,8 +28,14 @@ from numba import njit, prange
 from .equations import (
     artificial_viscosity,
     continuity,
+    delta_sph_diffusion,
+    hydrostatic_density_difference,
+    invert_2x2,
     laminar_viscosity,
     pressure_gradient,
+    riemann_continuity,
+    riemann_pressure_gradient,
+    riemann_star_state,
     sound_speed,
     sps_stress,
     viscous_time_step_factor,
@@ -32,7 +44,8 @@ from .equations import (
 from .kernels import get_kernel
 from .neighbours import neighbour_cell_rows
 
-__all__ = ["VISCOSITY_MODELS", "make_interaction", "time_step"]
+__all__ = ["VISCOSITY_MODELS", "DENSITY_TERMS", "KERNEL_CORRECTIONS", "GRADIENT_SINGULAR_TOL",
+           "make_interaction", "time_step"]
 
 #: viscosity option → (laminar term, SPS term, artificial viscosity)
 VISCOSITY_MODELS = {
@@ -41,25 +54,61 @@ VISCOSITY_MODELS = {
     "artificial": (False, False, True),
 }
 
+#: Continuity/momentum variants evaluated inside the loop (Shepard and MLS are separate
+#: filter passes, :mod:`sphillway.corrections`).
+DENSITY_TERMS = ("none", "riemann", "delta", "delta_fourtakas")
+
+KERNEL_CORRECTIONS = ("none", "kernel", "gradient")
+
+#: ``|det M_a|`` at or below which gradient correction falls back to ``∇W``.  ``M_a`` is
+#: dimensionless: 1 in the bulk, about 1/4 at a flat free surface and 1/16 in a corner; a
+#: splash particle with one or two neighbours has ``det M_a`` near 0 and an inverse that
+#: would blow its forces up.
+GRADIENT_SINGULAR_TOL = 0.01
+
 _FLUID = 0
 _WALL = 1
 
 
 @lru_cache(maxsize=None)
-def make_interaction(kernel: str, viscosity: str):
-    """Build the fused interaction loop for ``kernel`` and ``viscosity``.
+def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
+                     kernel_correction: str = "none"):
+    """Build the fused interaction loop for one configuration.
 
     The returned function has the signature::
 
         interact(x, z, u, w, rho, p, mass, kind, txx, txz, tzz,            # state
+                 c_xx, c_xz, c_zx, c_zz,                                     # lagged corrections
                  order, cell_start, cell_of, ncx, ncz,                       # cell list
                  h, c0, rho0, nu0, alpha, dl, cs, ci, gx_body, gz_body,     # constants
+                 delta, gravity, u_lag, w_lag, rho_lag, p_lag,               # dissipation
                  drho, ax, az, xu, xw, cv, txx_new, txz_new, tzz_new,       # outputs
+                 m_xx, m_xz, m_zx, m_zz,
                  p_rho2, vol)                                               # scratch
+
+    ``u_lag, w_lag, rho_lag, p_lag`` is the state the *dissipative* parts of the δ-SPH and
+    Riemann terms act on: the current one, except with the Verlet integrator, which passes the
+    older level ``n-1``.  A dissipative term advanced by the leapfrog
+    ``φ^{n+1} = φ^{n-1} + 2Δt D(φ^n)`` is unconditionally unstable (still water blows up in
+    0.4 s with δ-SPH and in 20 steps with the Riemann solver); with ``D(φ^{n-1})`` each
+    leapfrog chain takes a forward-Euler step of ``2Δt``, stable for ``2Δt c/h`` well below 1.
+    The Riemann star state is split accordingly into its impedance-weighted means (current
+    state) and its jumps ``Z_a Z_b (U_a - U_b)`` and ``P_a - P_b`` (lagged state); with the
+    current state passed as lagged it is exactly :func:`~sphillway.equations.riemann_star_state`.
 
     ``txx, txz, tzz`` are ``τ/ρ²`` (see :func:`sphillway.equations.sps_stress`).  Fluid
     particles get every term; dynamic wall particles (``kind == 1``) only the continuity term;
     ``xu, xw`` is the XSPH correction (without ``ε``), ``cv`` the viscous time-step factor.
+
+    Kernel correction, ``c_*`` in / ``m_*`` out (both ignored for ``"none"``):
+
+    ``"kernel"`` (zeroth order, Bonet & Lok 1999): ``c_xx = 1/S`` with ``S_a = Σ_b V_b W_ab``
+        (self included); every gradient of the pair is scaled by ``(1/S_a + 1/S_b)/2``, the
+        symmetric form, so momentum stays exactly conserved.  ``m_xx`` receives the new ``S``.
+    ``"gradient"``: ``∇̃_a W_ab = L_a ∇_a W_ab`` with ``L_a = M_a⁻¹``,
+        ``M_a = Σ_b V_b ∇_a W_ab ⊗ (r_b - r_a)`` (``c`` holds ``L``, ``m`` receives the new
+        ``M``; see :func:`sphillway.corrections.gradient_correction_matrix`).
+
     Compiled with ``fastmath``: results are still identical run to run at a fixed thread
     count (each particle sums its own neighbours in a fixed order).
     """
@@ -67,18 +116,36 @@ def make_interaction(kernel: str, viscosity: str):
         raise ValueError(
             f"physics.viscosity = {viscosity!r}; allowed: {', '.join(VISCOSITY_MODELS)}"
         )
+    if density_term not in DENSITY_TERMS:
+        raise ValueError(
+            f"density term {density_term!r}; allowed: {', '.join(DENSITY_TERMS)}")
+    if kernel_correction not in KERNEL_CORRECTIONS:
+        raise ValueError(f"physics.kernel_correction = {kernel_correction!r}; "
+                         f"allowed: {', '.join(KERNEL_CORRECTIONS)}")
     use_laminar, use_sps, use_artificial = VISCOSITY_MODELS[viscosity]
+    use_riemann = density_term == "riemann"
+    use_delta = density_term in ("delta", "delta_fourtakas")
+    use_fourtakas = density_term == "delta_fourtakas"
+    use_shepard_kc = kernel_correction == "kernel"
+    use_gradient_kc = kernel_correction == "gradient"
     k = get_kernel(kernel)
     kernel_wf = k.wf
+    kernel_w = k.w
 
     @njit(parallel=True, cache=True, fastmath=True)
     def interact(x, z, u, w, rho, p, mass, kind, txx, txz, tzz,
+                 c_xx, c_xz, c_zx, c_zz,
                  order, cell_start, cell_of, ncx, ncz,
                  h, c0, rho0, nu0, alpha, dl, cs, ci, gx_body, gz_body,
-                 drho, ax, az, xu, xw, cv, txx_new, txz_new, tzz_new, p_rho2, vol):
+                 delta, gravity, u_lag, w_lag, rho_lag, p_lag,
+                 drho, ax, az, xu, xw, cv, txx_new, txz_new, tzz_new,
+                 m_xx, m_xz, m_zx, m_zz,
+                 p_rho2, vol):
         n = x.shape[0]
         support2 = 4.0 * h * h
         eta2 = 0.01 * h * h
+        delta_h_c0 = delta * h * c0
+        w_self = kernel_w(0.0, h)
         # per-particle factors, computed once instead of once per pair
         for a in prange(n):
             p_rho2[a] = p[a] / (rho[a] * rho[a])
@@ -89,12 +156,18 @@ def make_interaction(kernel: str, viscosity: str):
             ua = u[a]
             wa = w[a]
             rho_a = rho[a]
+            p_a = p[a]
             fluid_a = kind[a] != _WALL
             p_rho2_a = p_rho2[a]
             c_a = sound_speed(rho_a, rho0, c0)
+            z_imp_a = rho_a * c_a
             txx_a = txx[a]
             txz_a = txz[a]
             tzz_a = tzz[a]
+            l_xx = c_xx[a]
+            l_xz = c_xz[a]
+            l_zx = c_zx[a]
+            l_zz = c_zz[a]
             d_rho = 0.0
             acc_x = 0.0
             acc_z = 0.0
@@ -105,6 +178,12 @@ def make_interaction(kernel: str, viscosity: str):
             dudz = 0.0
             dwdx = 0.0
             dwdz = 0.0
+            s_xx = 0.0
+            s_xz = 0.0
+            s_zx = 0.0
+            s_zz = 0.0
+            if use_shepard_kc:
+                s_xx = vol[a] * w_self
             iz_lo, iz_hi, ix_lo, ix_hi = neighbour_cell_rows(cell_of[a], ncx, ncz)
             for iz in range(iz_lo, iz_hi + 1):
                 row = iz * ncx
@@ -122,17 +201,64 @@ def make_interaction(kernel: str, viscosity: str):
                     w_ab, f_ab = kernel_wf(r, h)
                     gx = f_ab * dx
                     gz = f_ab * dz
+                    v_b = vol[b]
+                    # moments for the next evaluation's correction (uncorrected kernel)
+                    if use_shepard_kc:
+                        s_xx += v_b * w_ab
+                        scale = 0.5 * (l_xx + c_xx[b])
+                        gx *= scale
+                        gz *= scale
+                    if use_gradient_kc:
+                        s_xx -= v_b * gx * dx
+                        s_xz -= v_b * gx * dz
+                        s_zx -= v_b * gz * dx
+                        s_zz -= v_b * gz * dz
+                        gx, gz = l_xx * gx + l_xz * gz, l_zx * gx + l_zz * gz
                     du = ua - u[b]
                     dw = wa - w[b]
                     m_b = mass[b]
                     udotr = du * dx + dw * dz
                     inv_r2eta = 1.0 / (r2 + eta2)
-                    d_rho += continuity(m_b, du, dw, gx, gz)
+                    if use_riemann:
+                        # e = (r_b - r_a)/|r_ab|; U = u·e
+                        inv_r = 1.0 / r
+                        ex = -dx * inv_r
+                        ez = -dz * inv_r
+                        un_a = ua * ex + wa * ez
+                        un_b = u[b] * ex + w[b] * ez
+                        z_imp_b = rho[b] * sound_speed(rho[b], rho0, c0)
+                        # means from the current state, jumps from the lagged one
+                        u_star, p_star = riemann_star_state(un_a, un_b, p_a, p[b],
+                                                            z_imp_a, z_imp_b)
+                        ln_a = u_lag[a] * ex + w_lag[a] * ez
+                        ln_b = u_lag[b] * ex + w_lag[b] * ez
+                        inv_z = 1.0 / (z_imp_a + z_imp_b)
+                        u_star += ((p_lag[a] - p_lag[b]) - (p_a - p[b])) * inv_z
+                        p_star += z_imp_a * z_imp_b * ((ln_a - ln_b) - (un_a - un_b)) * inv_z
+                        # u_a - u*: only the part along e meets ∇W (which is along e)
+                        dn = un_a - u_star
+                        d_rho += riemann_continuity(v_b, rho_a, dn * ex, dn * ez, gx, gz)
+                    else:
+                        d_rho += continuity(m_b, du, dw, gx, gz)
+                    if use_delta:
+                        drho_ab = rho_lag[a] - rho_lag[b]
+                        if use_fourtakas:
+                            if fluid_a and fluid_b:
+                                drho_ab -= hydrostatic_density_difference(rho0, gravity, c0,
+                                                                          dz)
+                                d_rho += delta_sph_diffusion(delta_h_c0, v_b, drho_ab, f_ab,
+                                                             r2, inv_r2eta)
+                        else:
+                            d_rho += delta_sph_diffusion(delta_h_c0, v_b, drho_ab, f_ab, r2,
+                                                         inv_r2eta)
                     cv_a = max(cv_a, viscous_time_step_factor(h, udotr, inv_r2eta))
                     if not fluid_a:
                         continue
                     inv_rho_sum = 1.0 / (rho_a + rho[b])
-                    fp = pressure_gradient(m_b, p_rho2_a, p_rho2[b])
+                    if use_riemann:
+                        fp = riemann_pressure_gradient(m_b, p_star, rho_a, rho[b])
+                    else:
+                        fp = pressure_gradient(m_b, p_rho2_a, p_rho2[b])
                     if use_artificial:
                         fp += artificial_viscosity(m_b, alpha, h, c_a,
                                                    sound_speed(rho[b], rho0, c0),
@@ -149,7 +275,6 @@ def make_interaction(kernel: str, viscosity: str):
                         szz = tzz_a + tzz[b]
                         acc_x += m_b * (sxx * gx + sxz * gz)
                         acc_z += m_b * (sxz * gx + szz * gz)
-                        v_b = vol[b]
                         dudx -= v_b * du * gx
                         dudz -= v_b * du * gz
                         dwdx -= v_b * dw * gx
@@ -160,6 +285,13 @@ def make_interaction(kernel: str, viscosity: str):
                         xs_w += xw_b
             drho[a] = d_rho
             cv[a] = cv_a
+            if use_shepard_kc:
+                m_xx[a] = s_xx
+            if use_gradient_kc:
+                m_xx[a] = s_xx
+                m_xz[a] = s_xz
+                m_zx[a] = s_zx
+                m_zz[a] = s_zz
             if fluid_a:
                 ax[a] = acc_x + gx_body
                 az[a] = acc_z + gz_body

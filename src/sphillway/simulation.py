@@ -24,16 +24,20 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from .boundaries import WallParticles, count_leaks, repulsive_wall_acceleration
+from .boundaries import (WallParticles, count_leaks, make_mdbc_density, mdbc_ghost_nodes,
+                         repulsive_wall_acceleration)
 from .case import Case
-from .constants import NU0, RHO0, SPS_CI, SPS_CS, TAIT_GAMMA
+from .constants import RHO0, SPS_CI, SPS_CS, TAIT_GAMMA
+from .corrections import (FILTER_PASSES, LOOP_DENSITY_TERMS, gradient_correction_factors,
+                          kernel_correction_factors, make_density_filter)
 from .equations import tait_pressure
-from .geometry import Layout, build_layout, dynamic_wall_rows, offset_polyline, repulsive_wall
+from .geometry import (Layout, build_layout, dynamic_wall_rows, mdbc_wall_rows, offset_polyline,
+                       repulsive_wall)
 from .integrators import INTEGRATORS
 from .io import OutputWriter
 from .neighbours import build_cell_list
 from .particles import FLUID, WALL, ParticleArrays
-from .scheme import make_interaction, time_step
+from .scheme import GRADIENT_SINGULAR_TOL, make_interaction, time_step
 
 __all__ = ["Simulation", "SimulationError", "Constants"]
 
@@ -69,6 +73,7 @@ class Constants:
     alpha: float
     z_swl: float  # still-water level for the repulsive wall force (m)
     h0: float  # depth below it (m)
+    delta: float  # δ-SPH coefficient
 
 
 class Simulation:
@@ -93,7 +98,8 @@ class Simulation:
         self.constants = k = Constants(
             dx=dx, h=h, c0=c0, rho0=RHO0, gamma=TAIT_GAMMA, b_tait=c0 * c0 * RHO0 / TAIT_GAMMA,
             mass=RHO0 * lay.particle_volume, gravity=g, xsph=ph["xsph"], cfl=ph["cfl"],
-            nu0=ph["nu"], alpha=ph["alpha"], z_swl=lay.still_water_level, h0=lay.depth)
+            nu0=ph["nu"], alpha=ph["alpha"], z_swl=lay.still_water_level, h0=lay.depth,
+            delta=ph["delta"])
         self._threads = case.run["threads"]
         if self._threads:
             numba.set_num_threads(min(self._threads, numba.config.NUMBA_NUM_THREADS))
@@ -109,19 +115,45 @@ class Simulation:
         if ph["boundary"] == "repulsive":
             self.walls = self.markers
         else:
-            bx, bz = dynamic_wall_rows(lay.walls, dx)
+            if ph["boundary"] == "mdbc":
+                bx, bz = mdbc_wall_rows(lay.walls, dx, 2.0 * h)
+            else:
+                bx, bz = dynamic_wall_rows(lay.walls, dx, ph["wall_rows"])
             self._append(bx, bz, WALL)
             e = np.zeros(0)
             self.walls = WallParticles(e, e, e, e, e)
+        self._mdbc = None
+        if ph["boundary"] == "mdbc":
+            # ghost nodes travel with their wall particle through every re-sort
+            pa.add_field("ghost_x")
+            pa.add_field("ghost_z")
+            wall = pa.kind == WALL
+            pa.ghost_x[wall], pa.ghost_z[wall] = mdbc_ghost_nodes(lay.walls, pa.x[wall],
+                                                                  pa.z[wall])
+            self._mdbc = make_mdbc_density(ph["kernel"])
         self._marker_cells = build_cell_list(self.markers.x, self.markers.z, 2.0 * h,
                                              _bounds(self.markers))
         self._wall_cells = build_cell_list(self.walls.x, self.walls.z, 2.0 * h,
                                            _bounds(self.walls))
         for name in ("txx", "txz", "tzz"):
             pa.add_field(name)
+        # lagged kernel-correction factors (1/S or L = M⁻¹, see sphillway.scheme); identity
+        # until the first evaluation has measured them
+        self._kernel_correction = ph["kernel_correction"]
+        for name in ("c_xx", "c_xz", "c_zx", "c_zz"):
+            pa.add_field(name)
+        pa.c_xx[:] = 1.0
+        pa.c_zz[:] = 1.0
+        self._corrections_primed = self._kernel_correction == "none"
+        self._needs_lagged_pressure = ph["density_filter"] == "riemann"
+        self._filter = None
+        if ph["density_filter"] in FILTER_PASSES:
+            self._filter = make_density_filter(ph["kernel"], ph["density_filter"])
         self.integrator = INTEGRATORS[ph["integrator"]](ph["n_verlet"])
         self.integrator.prepare(pa)
-        self._interact = make_interaction(ph["kernel"], ph["viscosity"])
+        self._interact = make_interaction(ph["kernel"], ph["viscosity"],
+                                          LOOP_DENSITY_TERMS[ph["density_filter"]],
+                                          self._kernel_correction)
         self.forces: dict[str, np.ndarray] = {}
         self.time = 0.0
         self.step_count = 0
@@ -144,21 +176,27 @@ class Simulation:
         if not self.forces or self.forces["ax"].shape[0] != n:
             self.forces = {name: np.zeros(n) for name in
                            ("drho", "ax", "az", "xu", "xw", "cv", "txx", "txz", "tzz",
-                            "p_rho2", "vol")}
+                            "m_xx", "m_xz", "m_zx", "m_zz", "p_rho2", "vol", "p_old")}
         return self.forces
 
     # -- one force evaluation --------------------------------------------------------------------
     def evaluate(self):
         """Forces at the current state: fills ``self.forces`` (``drho, ax, az, xu, xw, cv``)."""
-        pa, k, f = self.particles, self.constants, self._scratch()
+        pa, k = self.particles, self.constants
         cl = build_cell_list(pa.x, pa.z, 2.0 * k.h)
-        self._interact(pa.x, pa.z, pa.u, pa.w, pa.rho, pa.p, pa.mass, pa.kind,
-                       pa.txx, pa.txz, pa.tzz,
-                       cl.order, cl.cell_start, cl.cell_of, cl.ncx, cl.ncz,
-                       k.h, k.c0, k.rho0, k.nu0, k.alpha, k.dx, SPS_CS, SPS_CI, 0.0, -k.gravity,
-                       f["drho"], f["ax"], f["az"], f["xu"], f["xw"], f["cv"],
-                       f["txx"], f["txz"], f["tzz"], f["p_rho2"], f["vol"])
+        if self._mdbc is not None:
+            self._mdbc(pa.x, pa.z, pa.rho, pa.p, pa.mass, pa.kind, pa.ghost_x, pa.ghost_z,
+                       cl.order, cl.cell_start, cl.ncx, cl.ncz, cl.x0, cl.z0, cl.size,
+                       k.h, k.rho0, k.b_tait, k.gamma)
+        if not self._corrections_primed:
+            # first evaluation: measure the correction factors at this very state
+            self._corrections_primed = True
+            self._interact_once(cl)
+            self._update_corrections()
+        self._interact_once(cl)
+        self._update_corrections()
         # the SPS stress is lagged: the new one is used by the next evaluation
+        f = self.forces
         np.copyto(pa.txx, f["txx"])
         np.copyto(pa.txz, f["txz"])
         np.copyto(pa.tzz, f["tzz"])
@@ -169,6 +207,55 @@ class Simulation:
                                         wc.order, wc.cell_start, wc.ncx, wc.ncz, wc.x0, wc.z0,
                                         wc.size, k.h, k.c0, k.rho0, k.z_swl, k.h0,
                                         f["ax"], f["az"])
+
+    def _interact_once(self, cl):
+        pa, k, f = self.particles, self.constants, self._scratch()
+        self._interact(pa.x, pa.z, pa.u, pa.w, pa.rho, pa.p, pa.mass, pa.kind,
+                       pa.txx, pa.txz, pa.tzz, pa.c_xx, pa.c_xz, pa.c_zx, pa.c_zz,
+                       cl.order, cl.cell_start, cl.cell_of, cl.ncx, cl.ncz,
+                       k.h, k.c0, k.rho0, k.nu0, k.alpha, k.dx, SPS_CS, SPS_CI, 0.0, -k.gravity,
+                       k.delta, k.gravity, *self._lagged_state(),
+                       f["drho"], f["ax"], f["az"], f["xu"], f["xw"], f["cv"],
+                       f["txx"], f["txz"], f["tzz"], f["m_xx"], f["m_xz"], f["m_zx"],
+                       f["m_zz"], f["p_rho2"], f["vol"])
+
+    def _lagged_state(self):
+        """``(u, w, ρ, P)`` the dissipative terms act on: level ``n-1`` for Verlet (see
+        :func:`sphillway.scheme.make_interaction`), else the current state."""
+        pa, k = self.particles, self.constants
+        if "rho_old" not in pa:
+            return pa.u, pa.w, pa.rho, pa.p
+        p_old = self.forces["p_old"]
+        if self._needs_lagged_pressure:
+            np.copyto(p_old, tait_pressure(pa.rho_old, k.rho0, k.b_tait, k.gamma))
+        return pa.u_old, pa.w_old, pa.rho_old, p_old
+
+    def _update_corrections(self):
+        """Turn the moments of the last loop into the factors the next one uses."""
+        pa, f = self.particles, self.forces
+        if self._kernel_correction == "kernel":
+            kernel_correction_factors(f["m_xx"], pa.c_xx)
+        elif self._kernel_correction == "gradient":
+            gradient_correction_factors(f["m_xx"], f["m_xz"], f["m_zx"], f["m_zz"],
+                                        pa.c_xx, pa.c_xz, pa.c_zx, pa.c_zz,
+                                        GRADIENT_SINGULAR_TOL)
+
+    def apply_density_filter(self):
+        """Shepard or MLS filter (``physics.density_filter``): replace the density of every
+        fluid particle by its filtered value and update its pressure.  With Verlet the old
+        time level is reset too, so the filtered density is not undone by the leapfrog."""
+        if self._filter is None:
+            return
+        pa, k = self.particles, self.constants
+        cl = build_cell_list(pa.x, pa.z, 2.0 * k.h)
+        out = np.empty(pa.n)
+        self._filter(pa.x, pa.z, pa.rho, pa.mass, pa.kind, cl.order, cl.cell_start,
+                     cl.cell_of, cl.ncx, cl.ncz, k.h, out)
+        fluid = pa.kind != WALL
+        pa.rho[fluid] = out[fluid]
+        pa.p[fluid] = tait_pressure(pa.rho[fluid], k.rho0, k.b_tait, k.gamma)
+        if "rho_old" in pa:
+            pa.rho_old[fluid] = out[fluid]
 
     def time_step(self) -> float:
         """Variable time step (Monaghan & Kos 1999) from the last evaluation (s)."""
@@ -196,6 +283,8 @@ class Simulation:
         dt = self.integrator.step(self)
         self.time += dt
         self.step_count += 1
+        if self._filter is not None and self.step_count % self.case.physics["filter_interval"] == 0:
+            self.apply_density_filter()
         self.stepping_seconds += _time.perf_counter() - t0
         return dt
 

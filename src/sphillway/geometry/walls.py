@@ -10,7 +10,8 @@ import numpy as np
 
 from ..boundaries import WallParticles
 
-__all__ = ["sample_polyline", "offset_polyline", "repulsive_wall", "dynamic_wall_rows"]
+__all__ = ["sample_polyline", "offset_polyline", "repulsive_wall", "dynamic_wall_rows",
+           "mdbc_wall_rows"]
 
 
 def _segment_frames(vertices):
@@ -92,6 +93,22 @@ def dynamic_wall_rows(polylines, dx: float, rows: int = 2):
             pts = sample_polyline(line, dx)
             if r % 2 == 1:  # stagger: shift half a spacing along each segment
                 pts = _shift_along(line, dx)
+            xs.append(pts.x); zs.append(pts.z)
+    return np.concatenate(xs), np.concatenate(zs)
+
+
+def mdbc_wall_rows(polylines, dx: float, thickness: float):
+    """Boundary particles for mDBC: rows ``dx`` apart at ``(i + ½) dx`` behind each wall line
+    until ``thickness`` (m, normally the kernel support ``2h``) is covered, each spaced ``dx``
+    along the wall -- the fluid lattice continued through the wall.  Unlike the staggered
+    dynamic rows, each particle then stands for the volume ``dx²`` its mass implies, which the
+    mDBC density extrapolation needs; and a fluid particle next to the wall has a full kernel
+    support.  Returns ``(x, z)``."""
+    rows = max(int(np.floor(thickness / dx - 0.5 + 1e-9)) + 1, 1)
+    xs, zs = [], []
+    for poly in polylines:
+        for r in range(rows):
+            pts = sample_polyline(offset_polyline(poly, -(r + 0.5) * dx), dx)
             xs.append(pts.x); zs.append(pts.z)
     return np.concatenate(xs), np.concatenate(zs)
 

@@ -1,0 +1,98 @@
+"""Cost of each correction and density filter relative to the default scheme (issue 3).
+
+Every variant runs the same Koshizuka & Oka dam break (about ``--size`` fluid particles) in this
+one process, side by side, at the same thread count, so the ratios compare like with like.
+Compilation is excluded (two untimed steps first).  ns per particle-step = wall time of the
+stepping loop / (particles x steps).
+
+    python benchmarks/bench_options.py                  # 40k particles, 2 threads
+    python benchmarks/bench_options.py --size 20000 --steps 100 --threads 1
+
+Writes JSON (default benchmarks/results/bench_options.json) and prints a table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from bench_step import SCHEMES, machine  # noqa: E402
+
+VARIANTS = {
+    "none": {},
+    "kernel_correction=kernel": {"kernel_correction": "kernel"},
+    "kernel_correction=gradient": {"kernel_correction": "gradient"},
+    "density_filter=shepard": {"density_filter": "shepard"},
+    "density_filter=mls": {"density_filter": "mls"},
+    "density_filter=riemann": {"density_filter": "riemann"},
+    "density_filter=delta": {"density_filter": "delta"},
+    "density_filter=delta_fourtakas": {"density_filter": "delta_fourtakas"},
+    "boundary=dynamic": {"boundary": "dynamic"},
+    "boundary=mdbc": {"boundary": "mdbc"},
+    "lattice=staggered": {"lattice": "staggered"},
+    "kernel+riemann (the study's choice)": {"kernel_correction": "kernel",
+                                            "density_filter": "riemann"},
+}
+
+
+def time_variant(physics, dx, steps, lattice="cartesian"):
+    import sphillway
+
+    case = sphillway.Case.from_dict({
+        "case": {"kind": "dam_break"}, "particles": {"dx": dx, "lattice": lattice},
+        "physics": physics, "run": {"t_end": 10.0, "output_interval": 1.0}})
+    sim = sphillway.Simulation(case)
+    t0 = time.perf_counter()
+    sim.step()
+    sim.step()
+    compile_s = time.perf_counter() - t0
+    for _ in range(3):
+        sim.step()
+    t = time.perf_counter()
+    for _ in range(steps):
+        sim.step()
+    el = time.perf_counter() - t
+    n = sim.particles.n
+    return {"particles": n, "steps": steps, "seconds": el, "compile_s": compile_s,
+            "ns_per_particle_step": el / (steps * n) * 1e9}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--size", type=int, default=40_000)
+    ap.add_argument("--steps", type=int, default=100)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--json", default=str(Path(__file__).parent / "results" /
+                                          "bench_options.json"))
+    args = ap.parse_args()
+    import numba
+
+    numba.set_num_threads(args.threads)
+    dx = 0.146 / math.sqrt(args.size / 2.0)
+    out = {"machine": machine(), "threads": args.threads, "dx": dx,
+           "command": " ".join([Path(sys.executable).name] + sys.argv), "variants": {}}
+    base = None
+    rows = [(name, {**SCHEMES["default"], **v}) for name, v in VARIANTS.items()]
+    rows.append(("dualsphysics-like scheme", SCHEMES["dualsphysics"]))
+    for name, physics in rows:
+        physics = dict(physics)
+        lattice = physics.pop("lattice", "cartesian")
+        r = time_variant(physics, dx, args.steps, lattice)
+        if base is None:
+            base = r["ns_per_particle_step"]
+        r["relative_to_default"] = r["ns_per_particle_step"] / base
+        out["variants"][name] = {"physics": physics, **r}
+        print(f"{name:38s} {r['particles']:>7d} particles  {r['ns_per_particle_step']:7.1f} "
+              f"ns/particle-step  x{r['relative_to_default']:.2f}", flush=True)
+    Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.json).write_text(json.dumps(out, indent=2))
+    print(f"wrote {args.json}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,179 @@
+"""Kernel corrections and density filters (issue 3).
+
+References: exact reproduction properties of the operators (Shepard: constant fields; MLS and
+gradient correction: linear fields), the algebra of the linearised Riemann problem, and the
+unfiltered scheme for equal states.
+"""
+
+import numpy as np
+import pytest
+
+import sphillway
+from sphillway.corrections import make_density_filter, sph_gradient
+from sphillway.equations import (
+    continuity,
+    pressure_gradient,
+    riemann_continuity,
+    riemann_pressure_gradient,
+    riemann_star_state,
+)
+from sphillway.geometry import Layout
+from sphillway.neighbours import build_cell_list
+
+DX = 0.01
+H = 1.3 * DX
+
+
+def block(nx=24, nz=16, jitter=0.0, seed=0):
+    """A rectangular block of particles: its top row is a free surface, its edges and corners
+    have truncated kernel supports."""
+    g = np.meshgrid(np.arange(nx) * DX, np.arange(nz) * DX)
+    x, z = (a.ravel().copy() for a in g)
+    if jitter:
+        rng = np.random.default_rng(seed)
+        x += jitter * DX * rng.uniform(-1, 1, x.size)
+        z += jitter * DX * rng.uniform(-1, 1, z.size)
+    return x, z
+
+
+def run_filter(method, x, z, rho, mass):
+    cl = build_cell_list(x, z, 2 * H)
+    out = np.empty_like(x)
+    make_density_filter("cubic_spline", method)(
+        x, z, rho, mass, np.zeros(x.size, np.int8), cl.order, cl.cell_start, cl.cell_of,
+        cl.ncx, cl.ncz, H, out)
+    return out
+
+
+def interior(x, z, margin=2 * H):
+    return ((x > x.min() + margin) & (x < x.max() - margin)
+            & (z > z.min() + margin) & (z < z.max() - margin))
+
+
+def test_shepard_reproduces_a_constant_field_at_every_particle():
+    x, z = block(jitter=0.2)
+    rng = np.random.default_rng(1)
+    mass = DX * DX * 1000.0 * rng.uniform(0.9, 1.1, x.size)  # unequal masses
+    rho = np.full(x.size, 1003.7)
+    out = run_filter("shepard", x, z, rho, mass)
+    assert np.abs(out / rho - 1.0).max() < 1e-12
+    # and it does change a non-constant field (the filter is not the identity)
+    rho2 = 1000.0 + 5.0 * np.sin(40 * x)
+    assert np.abs(run_filter("shepard", x, z, rho2, mass) - rho2).max() > 1e-2
+
+
+def test_mls_reproduces_a_linear_density_field_at_interior_particles():
+    x, z = block(jitter=0.2, seed=2)
+    rho = 1000.0 + 80.0 * x - 35.0 * z
+    mass = rho * DX * DX
+    out = run_filter("mls", x, z, rho, mass)
+    inner = interior(x, z)
+    assert inner.sum() > 100
+    assert np.abs(out - rho)[inner].max() < 1e-10 * 1000.0
+    # Shepard does not (its error is first order in the gradient at the edges)
+    shep = run_filter("shepard", x, z, rho, mass)
+    assert np.abs(shep - rho).max() > 1e-3
+
+
+@pytest.mark.parametrize("where", ["free_surface", "corner"])
+def test_gradient_correction_exact_for_linear_fields_on_truncated_supports(where):
+    x, z = block(jitter=0.15, seed=3)
+    f = 2.5 * x - 1.25 * z + 0.3
+    vol = np.full(x.size, DX * DX)
+    gx, gz = sph_gradient(x, z, f, vol, H, corrected=True)
+    top = z > z.max() - 0.5 * DX - 0.15 * DX
+    if where == "free_surface":
+        sel = top & (x > x.min() + 3 * H) & (x < x.max() - 3 * H)
+    else:
+        sel = (x < x.min() + 1.2 * DX) & (z < z.min() + 1.2 * DX)
+    assert sel.sum() >= 1
+    assert np.abs(gx[sel] - 2.5).max() < 1e-10
+    assert np.abs(gz[sel] + 1.25).max() < 1e-10
+    # the plain SPH gradient is far off there (the truncated support)
+    ux, uz = sph_gradient(x, z, f, vol, H, corrected=False)
+    assert np.abs(uz[sel] + 1.25).max() > 0.1
+
+
+def test_force_loop_gradient_correction_matrix_makes_linear_gradients_exact():
+    """The matrix the fused loop accumulates (and the simulation inverts) is the one that
+    makes the corrected gradient exact: L_a M_a = I at every particle."""
+    sim = _blob_sim({"kernel_correction": "gradient"})
+    sim.evaluate()
+    pa, f = sim.particles, sim.forces
+    m = np.stack([[f["m_xx"], f["m_xz"]], [f["m_zx"], f["m_zz"]]])
+    l_ = np.stack([[pa.c_xx, pa.c_xz], [pa.c_zx, pa.c_zz]])
+    prod = np.einsum("ijn,jkn->ikn", l_, m)
+    assert np.abs(prod - np.eye(2)[:, :, None]).max() < 1e-10
+    # the free surface really is truncated: det M well below the bulk value 1 there
+    det = f["m_xx"] * f["m_zz"] - f["m_xz"] * f["m_zx"]
+    assert det.min() < 0.4 and det.max() > 0.9
+
+
+def test_riemann_star_pressure_above_mean_when_approaching_below_when_receding():
+    z_a, z_b = 1000.0 * 20.0, 1010.0 * 21.0
+    p_a, p_b = 500.0, 800.0
+    mean = (z_b * p_a + z_a * p_b) / (z_a + z_b)
+    _, p_approach = riemann_star_state(0.3, -0.2, p_a, p_b, z_a, z_b)  # U_a > U_b
+    _, p_recede = riemann_star_state(-0.3, 0.2, p_a, p_b, z_a, z_b)
+    assert p_approach > mean + 1.0
+    assert p_recede < mean - 1.0
+    # equal states: P* = P and U* = U
+    u_star, p_star = riemann_star_state(0.25, 0.25, 700.0, 700.0, z_a, z_a)
+    assert u_star == pytest.approx(0.25, rel=1e-15) and p_star == pytest.approx(700.0, rel=1e-15)
+
+
+def test_riemann_pair_terms_reduce_to_standard_for_equal_states():
+    rho, p, m = 1002.0, 640.0, 0.1
+    gx, gz = -3.0e3, 1.5e3
+    assert riemann_pressure_gradient(m, p, rho, rho) == pytest.approx(
+        pressure_gradient(m, p / rho**2, p / rho**2), rel=1e-14)
+    # u_a - u* for equal normal velocities is tangential: it cannot meet ∇W (along e)
+    e = np.array([gx, gz]) / np.hypot(gx, gz)
+    t = np.array([-e[1], e[0]])
+    du_tangential = 0.4 * t
+    std = continuity(m, *(2 * du_tangential), gx, gz)  # u_ab = 2 x (u_a - u*) tangentially
+    rie = riemann_continuity(m / rho, rho, *du_tangential, gx, gz)
+    assert abs(std) < 1e-9 and abs(rie) < 1e-9
+
+
+def _blob_sim(physics, n=16):
+    case = sphillway.Case.from_dict({
+        "case": {"kind": "still_tank"}, "particles": {"dx": DX},
+        "physics": {"gravity": 0.0, "c0": 10.0, **physics}, "run": {"t_end": 1.0}})
+    x, z = block(n, n, jitter=0.2, seed=5)
+    layout = Layout(x, z, walls=[], particle_volume=DX * DX, still_water_level=0.0,
+                    depth=0.2, height_scale=0.2, domain=(-10, 10, -10, 10))
+    return sphillway.Simulation(case, layout=layout)
+
+
+def test_riemann_loop_equals_standard_loop_for_equal_states():
+    """Uniform velocity, density and pressure on an irregular particle set: the Riemann
+    scheme's forces equal the standard ones (the pressure term is not zero there)."""
+    sims = [_blob_sim({"density_filter": df, "viscosity": "laminar"})
+            for df in ("none", "riemann")]
+    for s in sims:
+        pa = s.particles
+        pa.u[:] = 0.3
+        pa.w[:] = -0.1
+        pa.u_old[:] = 0.3
+        pa.w_old[:] = -0.1
+        pa.rho[:] = pa.rho_old[:] = 1001.0
+        pa.p[:] = s.constants.b_tait * ((1001.0 / 1000.0) ** 7 - 1.0)
+        s.evaluate()
+    a, b = sims[0].forces, sims[1].forces
+    assert np.abs(a["ax"]).max() > 1.0  # a real, non-zero pressure force
+    for key in ("ax", "az"):
+        assert np.abs(a[key] - b[key]).max() <= 1e-10 * np.abs(a[key]).max()
+    assert np.abs(b["drho"]).max() < 1e-8
+
+
+@pytest.mark.parametrize("filt", ["shepard", "mls"])
+def test_filters_applied_every_filter_interval_to_fluid_only(filt):
+    sim = _blob_sim({"density_filter": filt, "filter_interval": 5})
+    pa = sim.particles
+    calls = []
+    original = sim.apply_density_filter
+    sim.apply_density_filter = lambda: (calls.append(sim.step_count), original())
+    for _ in range(12):
+        sim.step()
+    assert calls == [5, 10]

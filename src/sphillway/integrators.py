@@ -3,7 +3,13 @@
 Each integrator advances a :class:`~sphillway.simulation.Simulation` by one step through
 ``sim.evaluate()`` (forces at the current state) and ``@njit`` update kernels over the flat
 particle arrays.  Dynamic wall particles (``kind == 1``) only update their density, which is
-kept at or above ``ρ0``.
+kept at or above ``ρ0``.  Open-boundary buffer particles (``kind == 2``,
+:mod:`sphillway.open_boundaries`) are *kinematic*: they move with their own (imposed) velocity
+and keep velocity and density; the forces computed for them are ignored.
+
+Each integrator lists in ``levels`` the extra time-level fields it keeps per particle and the
+field each copies at a consistent state (``{"u_old": "u", ...}``), so that code adding
+particles between steps (the inflow) can give them a consistent integrator state.
 """
 
 from __future__ import annotations
@@ -16,6 +22,7 @@ from .equations import tait_pressure
 __all__ = ["Verlet", "Symplectic", "INTEGRATORS"]
 
 _WALL = 1
+_BUFFER = 2
 
 
 @njit(cache=True, parallel=True)
@@ -32,6 +39,12 @@ def verlet_update(x, z, u, w, rho, p, u_old, w_old, rho_old, kind,
             rho_new = rho_old[a] + 2.0 * dt * drho[a]
         if kind[a] == _WALL:
             rho_new = max(rho_new, rho0)
+        elif kind[a] == _BUFFER:  # kinematic: moves with its own velocity, keeps u and rho
+            rho_new = rho[a]
+            x[a] += dt * u[a]
+            z[a] += dt * w[a]
+            u_old[a] = u[a]
+            w_old[a] = w[a]
         else:
             if forward:
                 u_new = u[a] + dt * ax[a]
@@ -66,6 +79,10 @@ def symplectic_predict(x, z, u, w, rho, p, x_n, z_n, u_n, w_n, rho_n, kind,
         r = rho[a] + half * drho[a]
         if kind[a] == _WALL:
             r = max(r, rho0)
+        elif kind[a] == _BUFFER:  # kinematic
+            r = rho[a]
+            x[a] += half * u[a]
+            z[a] += half * w[a]
         else:
             x[a] += half * (u[a] + eps * xu[a])
             z[a] += half * (w[a] + eps * xw[a])
@@ -87,6 +104,12 @@ def symplectic_correct(x, z, u, w, rho, p, x_n, z_n, u_n, w_n, rho_n, kind,
         r = rho_n[a] * (2.0 - e) / (2.0 + e)
         if kind[a] == _WALL:
             r = max(r, rho0)
+        elif kind[a] == _BUFFER:  # kinematic
+            r = rho_n[a]
+            x[a] = x_n[a] + dt * u_n[a]
+            z[a] = z_n[a] + dt * w_n[a]
+            u[a] = u_n[a]
+            w[a] = w_n[a]
         else:
             u_new = u_n[a] + dt * ax[a]
             w_new = w_n[a] + dt * az[a]
@@ -103,12 +126,13 @@ class Verlet:
     step.  Second time level stored in the particle fields ``u_old, w_old, rho_old``."""
 
     evaluations_per_step = 1
+    levels = {"u_old": "u", "w_old": "w", "rho_old": "rho"}
 
     def __init__(self, n_verlet: int = 50):
         self.n_verlet = n_verlet
 
     def prepare(self, pa):
-        for name, src in (("u_old", "u"), ("w_old", "w"), ("rho_old", "rho")):
+        for name, src in self.levels.items():
             if name not in pa:
                 pa.add_field(name)
                 pa[name][:] = pa[src]
@@ -130,6 +154,7 @@ class Symplectic:
     step comes from the forces at the start of the step."""
 
     evaluations_per_step = 2
+    levels = {"x_n": "x", "z_n": "z", "u_n": "u", "w_n": "w", "rho_n": "rho"}
 
     def __init__(self, n_verlet: int = 0):
         pass

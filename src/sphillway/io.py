@@ -4,8 +4,11 @@ Layout: root attributes ``sphillway_version``, ``case`` (TOML text, defaults fil
 ``h``, ``c0``, ``rho0``, ``mass``, ``gravity`` and ``geometry`` (JSON, hydraulic cases only);
 ``/walls`` holds the repulsive wall particles once (``x, z, nx, nz, spacing`` plus ``u, w,
 rho, p, kind, id`` for a uniform layout); ``/frames/NNNNNN`` one group per saved frame with
-attributes ``time`` (s), ``step``, ``leaks`` and 1-D datasets ``x, z, u, w, rho, p, kind, id``
-in id order.  The file is flushed after every frame, so it can be read while a run goes on.
+attributes ``time`` (s), ``step``, ``leaks``, the mass balance (``mass_initial, mass_in,
+mass_out, mass_stored`` in kg per metre of span and the particle counts ``count_initial,
+count_in, count_out, count_stored``; see :meth:`Simulation.mass_balance
+<sphillway.simulation.Simulation.mass_balance>`) and 1-D datasets ``x, z, u, w, rho, p, kind,
+id`` in id order (``kind`` 2: open-boundary buffer particles).  The file is flushed after every frame, so it can be read while a run goes on.
 """
 
 from __future__ import annotations

@@ -32,6 +32,7 @@ from .geometry import Layout, build_layout, dynamic_wall_rows, offset_polyline, 
 from .integrators import INTEGRATORS
 from .io import OutputWriter
 from .neighbours import build_cell_list
+from .open_boundaries import OpenBoundaries
 from .particles import FLUID, WALL, ParticleArrays
 from .scheme import make_interaction, time_step
 
@@ -117,6 +118,10 @@ class Simulation:
                                              _bounds(self.markers))
         self._wall_cells = build_cell_list(self.walls.x, self.walls.z, 2.0 * h,
                                            _bounds(self.walls))
+        # inflow / outflow buffers (sphillway.open_boundaries): adds the buffer particles
+        self.open_boundaries = (OpenBoundaries(self, lay.open_boundaries)
+                                if lay.open_boundaries is not None else None)
+        self._n_fluid_initial = int(np.count_nonzero(pa.kind == FLUID))
         for name in ("txx", "txz", "tzz"):
             pa.add_field(name)
         self.integrator = INTEGRATORS[ph["integrator"]](ph["n_verlet"])
@@ -194,6 +199,8 @@ class Simulation:
             pa = self.particles
             pa.permute(build_cell_list(pa.x, pa.z, 2.0 * self.constants.h).order)
         dt = self.integrator.step(self)
+        if self.open_boundaries is not None:
+            self.open_boundaries.apply(self)
         self.time += dt
         self.step_count += 1
         self.stepping_seconds += _time.perf_counter() - t0
@@ -223,6 +230,31 @@ class Simulation:
                 f"t = {self.time:.6g} s, step {self.step_count}: {int(out.sum())} particle(s) "
                 f"left the domain [{xmin:g}, {xmax:g}] x [{zmin:g}, {zmax:g}] m, ids {ids}"
             )
+
+    def mass_balance(self) -> dict:
+        """Mass accounting (kg per metre of span) and particle counts: ``mass_initial``,
+        ``mass_in``, ``mass_out``, ``mass_stored`` and ``count_*`` likewise.
+
+        Every particle has the same mass, so the balance is kept in integer counts and
+        ``count_initial + count_in - count_out == count_stored`` holds exactly; raises
+        :class:`SimulationError` if it does not (fluid created or lost outside the open
+        boundaries).  ``mass_stored`` is ``math.fsum`` of the fluid masses, which equals
+        ``count_stored`` times the particle mass exactly.
+        """
+        pa, ob = self.particles, self.open_boundaries
+        fluid = pa.kind == FLUID
+        n0 = ob.n_initial if ob is not None else self._n_fluid_initial
+        n_in = ob.n_in if ob is not None else 0
+        n_out = ob.n_out if ob is not None else 0
+        n_stored = int(np.count_nonzero(fluid))
+        if n0 + n_in - n_out != n_stored:
+            raise SimulationError(
+                f"t = {self.time:.6g} s, step {self.step_count}: mass balance broken: "
+                f"{n0} initial + {n_in} in - {n_out} out != {n_stored} fluid particles")
+        m = self.constants.mass
+        return {"mass_initial": n0 * m, "mass_in": n_in * m, "mass_out": n_out * m,
+                "mass_stored": math.fsum(pa.mass[fluid]), "count_initial": n0,
+                "count_in": n_in, "count_out": n_out, "count_stored": n_stored}
 
     def _raise_non_finite(self):
         pa = self.particles
@@ -277,11 +309,15 @@ class Simulation:
                 if self.time >= next_frame - 1e-12:
                     self.check()
                     leaks = self.leak_count()
+                    balance = self.mass_balance()
                     if writer:
-                        writer.write_frame(self, leaks=leaks)
+                        writer.write_frame(self, leaks=leaks, **balance)
                     if log:
+                        flow = (f"  in {balance['count_in']} out {balance['count_out']}"
+                                if self.open_boundaries is not None else "")
                         log(f"t = {self.time:.4f} s  step {self.step_count}  "
-                            f"particles {self.particles.n}  dt {self.dt:.3g} s  leaks {leaks}")
+                            f"particles {self.particles.n}  dt {self.dt:.3g} s  leaks {leaks}"
+                            f"{flow}")
                     next_frame += interval
                 if self.time >= until - 1e-12 or (max_steps and self.step_count >= max_steps):
                     break

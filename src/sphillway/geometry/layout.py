@@ -7,7 +7,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Layout"]
+__all__ = ["Layout", "dimension"]
+
+
+def dimension(start, end, label, text_offset=(0.0, 0.0), align="center") -> dict:
+    """A dimension line for the check picture: from ``start`` to ``end`` (``(x, z)``, m), with
+    ``label``; the label sits at the midpoint moved by ``text_offset`` (m), aligned
+    ``"center"``, ``"left"`` or ``"right"`` there."""
+    return {"start": (float(start[0]), float(start[1])), "end": (float(end[0]), float(end[1])),
+            "label": str(label), "offset": (float(text_offset[0]), float(text_offset[1])),
+            "align": align}
 
 
 @dataclass
@@ -32,6 +41,11 @@ class Layout:
         ``(xmin, xmax, zmin, zmax)``: fluid leaving this box has left the computation.
     hydraulic
         JSON-ready description of the hydraulic features for the analysis (``None`` for tanks).
+    open_boundaries
+        :class:`~sphillway.open_boundaries.OpenBoundarySpec` (inflow / outflow) or ``None``.
+    meta
+        builder extras; ``meta["dimensions"]`` lists the dimensions drawn on the
+        ``sphillway check`` picture (see :func:`dimension`).
     """
 
     fluid_x: np.ndarray
@@ -44,6 +58,7 @@ class Layout:
     domain: tuple
     hydraulic: dict | None = None
     meta: dict = field(default_factory=dict)
+    open_boundaries: object = None
 
     @property
     def n_fluid(self) -> int:

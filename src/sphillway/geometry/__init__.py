@@ -10,8 +10,9 @@ from dataclasses import dataclass
 from typing import Callable
 
 from ..case import CaseError, Key
+from .channel import CHANNEL_SCHEMA, channel
 from .fill import fill_polygon, lattice_points
-from .layout import Layout
+from .layout import Layout, dimension
 from .presets import PRESETS
 from .spillway import SPILLWAY_SCHEMA, stepped_spillway
 from .tanks import dam_break, still_tank
@@ -21,7 +22,7 @@ from .weir import WEIR_SCHEMA, broad_crested_weir
 __all__ = ["Layout", "GEOMETRY_KINDS", "GeometryKind", "geometry_schema", "build_layout",
            "still_tank", "dam_break", "sample_polyline", "offset_polyline", "repulsive_wall",
            "dynamic_wall_rows", "fill_polygon", "lattice_points", "broad_crested_weir",
-           "stepped_spillway", "PRESETS"]
+           "stepped_spillway", "channel", "dimension", "PRESETS"]
 
 _POS = dict(lo=0.0, lo_open=True)
 
@@ -47,6 +48,7 @@ GEOMETRY_KINDS: dict[str, GeometryKind] = {
         "tank_length": Key(0.584, float, **_POS, doc="tank length (m)"),
         "tank_height": Key(0.438, float, **_POS, doc="tank wall height (m)"),
     }),
+    "channel": GeometryKind(channel, CHANNEL_SCHEMA),
     "weir": GeometryKind(broad_crested_weir, WEIR_SCHEMA),
     "stepped_spillway": GeometryKind(stepped_spillway, SPILLWAY_SCHEMA),
     **{name: GeometryKind(builder, schema) for name, (builder, schema) in PRESETS.items()},

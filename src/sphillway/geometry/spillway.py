@@ -16,7 +16,9 @@ and a *tread* from the riser's foot to edge ``k``.  A horizontal tread gives a r
 high.  An inclined tread rises upward toward its edge at ``ϑ = atan(1/incl_H)`` (1V:incl_H H),
 by ``l_s tan ϑ``; the edges stay on the pseudo-bottom, so each riser is ``h_s + l_s tan ϑ``
 high (and the last tread's foot lies ``l_s tan ϑ`` below the floor).  Past the last edge an
-apron ``apron_length`` long continues at floor level (0 = none) and then the flume ends open.
+apron ``apron_length`` long continues at floor level (0 = none) and then the flume ends open;
+fluid falling off it is deleted and counted as outflow.  ``upstream = "inflow"`` replaces the
+tank by a short reach fed by an inflow buffer, as for the weir.
 """
 
 from __future__ import annotations
@@ -26,8 +28,8 @@ import math
 import numpy as np
 
 from ..case import CaseError, Key
-from .layout import Layout
-from .weir import TANK_CREST_SCHEMA, hydraulic_layout, tank_and_crest
+from .layout import Layout, dimension
+from .weir import TANK_CREST_SCHEMA, hydraulic_layout, tank_and_crest, upstream_reach
 
 __all__ = ["stepped_spillway", "spillway_steps", "SPILLWAY_SCHEMA", "STEP_SHAPES"]
 
@@ -66,12 +68,13 @@ def spillway_steps(crest_edge, n_steps, h_s, l_s, tread_rise=0.0):
 
 def stepped_spillway(tank_length, initial_head, crest_length, spillway_height, slope_H,
                      step_height, step_shape="horizontal", incl_H=0.0, upstream_corner="sharp",
-                     corner_radius=0.0, apron_length=0.5, *, dx,
-                     lattice="cartesian") -> Layout:
+                     corner_radius=0.0, apron_length=0.5, upstream="tank", reach_length=0.0,
+                     inflow_q=0.0, inflow_head=0.0, *, dx, lattice="cartesian") -> Layout:
     """A stepped spillway ``spillway_height`` high (m) with slope 1V:``slope_H``H and steps
     ``step_height`` high (horizontal or inclined 1V:``incl_H``H), below a broad-crested weir
     crest ``crest_length`` long, fed by a tank ``tank_length`` long filled at rest to
-    ``initial_head`` above the crest (coordinates in the module docstring)."""
+    ``initial_head`` above the crest, or by an inflow reach (``upstream = "inflow"``, keys as
+    for the weir, :mod:`sphillway.geometry.weir`); coordinates in the module docstring."""
     h_s = step_height
     ratio = spillway_height / h_s
     n_steps = int(round(ratio))
@@ -92,16 +95,28 @@ def stepped_spillway(tank_length, initial_head, crest_length, spillway_height, s
     h_s = spillway_height / n_steps  # the given step height to within 1e-9, divides exactly
     l_s = slope_H * h_s
     inclination = math.atan(1.0 / incl_H) if step_shape == "inclined" else 0.0
-    verts = tank_and_crest(tank_length, initial_head, crest_length, spillway_height,
-                           upstream_corner, corner_radius, dx, "spillway_height")
+    length, inflow = upstream_reach(upstream, tank_length, reach_length, inflow_q, inflow_head,
+                                    initial_head, spillway_height, dx)
+    verts = tank_and_crest(length, initial_head, crest_length, spillway_height,
+                           upstream_corner, corner_radius, dx, "spillway_height", inflow)
     steps, step_edges = spillway_steps(verts[-1], n_steps, h_s, l_s,
                                        l_s * math.tan(inclination))
     verts += steps
     if apron_length > 0:
         verts.append((step_edges[-1, 0] + apron_length, step_edges[-1, 1]))
+    e0, e1 = np.vstack([[crest_length, spillway_height], step_edges[:1]])
+    off = 0.08 * (spillway_height + initial_head)
+    dims = [dimension((e1[0] + 0.3 * off, e0[1]), (e1[0] + 0.3 * off, e1[1]),
+                      f" h_s = {h_s:.3f} m", (0.2 * off, 0.0), "left"),
+            dimension((e0[0], e1[1] - 0.5 * off), (e1[0], e1[1] - 0.5 * off),
+                      f"l_s = {l_s:.3f} m ", (-0.5 * l_s, -0.3 * off), "right")]
+    if apron_length > 0:
+        dims.append(dimension((step_edges[-1, 0], -off), (step_edges[-1, 0] + apron_length, -off),
+                              f"apron {apron_length:.3f} m", (0.0, -0.5 * off)))
     return hydraulic_layout(
-        "stepped_spillway", verts, tank_length=tank_length, initial_head=initial_head,
+        "stepped_spillway", verts, tank_length=length, initial_head=initial_head,
         crest_length=crest_length, crest_height=spillway_height, dx=dx, lattice=lattice,
         step_edges=step_edges, chute_angle=math.atan2(h_s, l_s), h_s=h_s, l_s=l_s,
         step_inclination=inclination,
-        meta={"n_steps": n_steps, "riser_height": h_s + l_s * math.tan(inclination)})
+        meta={"n_steps": n_steps, "riser_height": h_s + l_s * math.tan(inclination)},
+        inflow=inflow, dimensions=dims)

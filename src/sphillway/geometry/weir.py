@@ -3,12 +3,24 @@
 Coordinates (m): origin at the foot of the weir's upstream face on the flume floor, ``x``
 downstream, ``z`` up.  The flume floor is ``z = 0``.  Upstream of the weir (``x < 0``) lies a
 tank of length ``tank_length`` closed by a vertical wall at ``x = -tank_length``, filled at rest
-to ``initial_head`` above the crest; the rest of the flume is dry at ``t = 0``.  The crest top
+to ``initial_head`` above the crest; the rest of the flume is dry at ``t = 0``.
+
+With ``upstream = "inflow"`` the tank is replaced by a short upstream *reach*
+``reach_length`` long (0: twice the initial upstream depth ``weir_height + initial_head``),
+open at its upstream end ``x = -reach_length``, where an inflow buffer
+(:mod:`sphillway.open_boundaries`) injects the unit discharge ``inflow_q`` at the depth
+``weir_height + H`` that passes it (broad-crested critical flow, approach velocity included),
+or the discharge of a given head ``inflow_head`` above the crest; with neither, the head is
+``initial_head``.  The reach is filled at rest to ``initial_head`` above the crest and the
+floor continues under the buffer.  The weir then reaches steady flow without a multi-metre
+draining tank.  The crest top
 is ``z = weir_height`` from ``x = 0`` (its upstream corner, also when rounded) to
 ``x = crest_length`` (its downstream edge).  A ``round`` upstream corner is a quarter circle of
 radius ``corner_radius`` tangent to the upstream face and to the crest top.  Below the
 downstream edge a vertical face drops to the floor, which continues ``downstream_length`` and
-then ends: no right wall (the open end).
+then ends: no right wall (the open end).  Fluid that has fallen off it (``2h`` past its end,
+or below its level) is deleted and counted as outflow (open boundaries), with either
+``upstream``.
 
 The wall is one polyline, walked from the top of the tank's end wall down, along the floor, up
 the weir and over it, so that the fluid is on its left (:mod:`sphillway.geometry.walls`).
@@ -22,21 +34,27 @@ import math
 import numpy as np
 
 from ..case import CaseError, Key
+from ..constants import GRAVITY
+from ..open_boundaries import (Inflow, OpenBoundarySpec, Outflow, floor_beyond_buffer,
+                               head_from_discharge)
 from .fill import lattice_points
-from .layout import Layout
+from .layout import Layout, dimension
 
 __all__ = ["broad_crested_weir", "tank_and_crest", "hydraulic_layout", "WEIR_SCHEMA",
-           "TANK_CREST_SCHEMA", "UPSTREAM_CORNERS", "DOMAIN_MARGIN"]
+           "TANK_CREST_SCHEMA", "UPSTREAM_CORNERS", "UPSTREAM_KINDS", "DOMAIN_MARGIN",
+           "upstream_reach"]
 
 UPSTREAM_CORNERS = ("sharp", "round")
+UPSTREAM_KINDS = ("tank", "inflow")
 #: margin (m) of the domain box around the geometry; also how far it reaches past the open end
 DOMAIN_MARGIN = 0.5
 _POS = dict(lo=0.0, lo_open=True)
 
 #: ``[geometry]`` keys shared by the weir and the stepped spillway (tank and crest).
 TANK_CREST_SCHEMA = {
-    "tank_length": Key(None, float, **_POS,
-                       doc="upstream tank length, end wall to the weir's upstream face (m)"),
+    "tank_length": Key(0.0, float, lo=0.0,
+                       doc="upstream tank length, end wall to the weir's upstream face (m); "
+                           "required (> 0) with upstream = 'tank', not used with 'inflow'"),
     "initial_head": Key(None, float, **_POS,
                         doc="initial water level above the crest, fluid at rest (m)"),
     "crest_length": Key(None, float, **_POS, doc="crest length, upstream face to edge (m)"),
@@ -44,6 +62,16 @@ TANK_CREST_SCHEMA = {
                            doc="upstream corner of the crest: square or quarter circle"),
     "corner_radius": Key(0.0, float, lo=0.0,
                          doc="radius of a round upstream corner (m); > 0 when round"),
+    "upstream": Key("tank", str, choices=UPSTREAM_KINDS,
+                    doc="closed draining tank, or a short reach fed by an inflow buffer"),
+    "reach_length": Key(0.0, float, lo=0.0,
+                        doc="upstream = 'inflow': inlet line to the weir's upstream face (m); "
+                            "0 = 2 (crest height + initial_head)"),
+    "inflow_q": Key(0.0, float, lo=0.0,
+                    doc="upstream = 'inflow': unit discharge q (m²/s); 0 = from inflow_head"),
+    "inflow_head": Key(0.0, float, lo=0.0,
+                       doc="upstream = 'inflow': head above the crest at the inlet (m), q from "
+                           "critical flow; 0 = initial_head (when inflow_q = 0)"),
 }
 
 WEIR_SCHEMA = {
@@ -54,10 +82,43 @@ WEIR_SCHEMA = {
 }
 
 
+def upstream_reach(upstream, tank_length, reach_length, inflow_q, inflow_head, initial_head,
+                   crest_height, dx):
+    """Check the upstream keys; return ``(length, inflow)``: the length (m) of the tank, or of
+    the reach (whole multiple of ``dx``) with its :class:`~sphillway.open_boundaries.Inflow`
+    (``None`` for a tank)."""
+    if upstream == "tank":
+        if not tank_length > 0:
+            raise CaseError(f"geometry.tank_length = {tank_length:g} is out of range; "
+                            f"with geometry.upstream = 'tank' it is required and must be > 0 (m)")
+        for key, value in (("reach_length", reach_length), ("inflow_q", inflow_q),
+                           ("inflow_head", inflow_head)):
+            if value != 0:
+                raise CaseError(f"geometry.{key} = {value:g} needs geometry.upstream = "
+                                f"'inflow' (it is 'tank'); leave it 0 for a tank")
+        return tank_length, None
+    if inflow_q > 0 and inflow_head > 0:
+        raise CaseError(f"give geometry.inflow_q or geometry.inflow_head, not both "
+                        f"(got {inflow_q:g} m²/s and {inflow_head:g} m)")
+    length = reach_length if reach_length > 0 else 2.0 * (crest_height + initial_head)
+    n_col = int(math.floor(length / dx + 1e-9))
+    if n_col < 10:
+        raise CaseError(f"geometry.reach_length = {length:g} m must be at least 10 "
+                        f"particles.dx = {10 * dx:g} m")
+    head = 0.0 if inflow_q > 0 else (inflow_head or initial_head)
+    if dx > (head or head_from_discharge(inflow_q, crest_height, GRAVITY)) / 3:
+        raise CaseError(f"particles.dx = {dx:g} is too coarse for the inflow head above the "
+                        f"crest (geometry.inflow_q / inflow_head): dx must be at most head/3")
+    inflow = Inflow(x=-n_col * dx, z_bottom=0.0, q=inflow_q, head=head,
+                    crest_height=crest_height, key="geometry.inflow_q/inflow_head")
+    return n_col * dx, inflow
+
+
 def tank_and_crest(tank_length, initial_head, crest_length, crest_height, upstream_corner,
-                   corner_radius, dx, height_key):
+                   corner_radius, dx, height_key, inflow=None):
     """Check the tank and crest sizes and return the wall vertices from the top of the tank's
-    end wall to the downstream crest edge ``(crest_length, crest_height)`` (m).
+    end wall (with an ``inflow``: from the upstream end of the floor, under the inflow
+    buffer) to the downstream crest edge ``(crest_length, crest_height)`` (m).
 
     ``height_key`` names the crest height key in error messages.
     """
@@ -65,7 +126,10 @@ def tank_and_crest(tank_length, initial_head, crest_length, crest_height, upstre
         raise CaseError(f"particles.dx = {dx:g} is too coarse for geometry.initial_head = "
                         f"{initial_head:g}: dx must be at most initial_head/3")
     wall_top = crest_height + 1.5 * initial_head
-    verts = [(-tank_length, wall_top), (-tank_length, 0.0), (0.0, 0.0)]
+    if inflow is None:
+        verts = [(-tank_length, wall_top), (-tank_length, 0.0), (0.0, 0.0)]
+    else:
+        verts = [(inflow.x - floor_beyond_buffer(dx), 0.0), (0.0, 0.0)]
     if upstream_corner == "round":
         r = corner_radius
         if not 0.0 < r < min(crest_length, crest_height):
@@ -84,17 +148,20 @@ def tank_and_crest(tank_length, initial_head, crest_length, crest_height, upstre
 
 def hydraulic_layout(kind, verts, *, tank_length, initial_head, crest_length, crest_height,
                      dx, lattice, step_edges=(), chute_angle=0.0, h_s=0.0, l_s=0.0,
-                     step_inclination=0.0, meta=None) -> Layout:
+                     step_inclination=0.0, meta=None, inflow=None, dimensions=()) -> Layout:
     """The :class:`Layout` of a weir or spillway whose wall polyline is ``verts``: the tank
-    ``-tank_length < x < 0`` filled at rest to ``crest_height + initial_head`` (rows rounded to
-    the nearest ``dx``, columns aligned on the weir's upstream face), and the hydraulic dict."""
+    (or, with an ``inflow``, the reach) ``-tank_length < x < 0`` filled at rest to
+    ``crest_height + initial_head`` (rows rounded to the nearest ``dx``, columns aligned on the
+    weir's upstream face), the hydraulic dict, a delete outflow past the open end and the
+    dimensions of the check picture (``dimensions`` adds builder-specific ones)."""
     surface = crest_height + initial_head
     walls = np.array(verts, dtype=np.float64)
     n_col = int(np.floor(tank_length / dx + 1e-9))
     n_row = int(round(surface / dx))
     x, z, area = lattice_points(-n_col * dx, 0.0, 0.0, n_row * dx, dx, lattice)
     z_low = float(walls[:, 1].min())
-    x_end = float(walls[-1, 0])
+    x_end, z_end = float(walls[-1, 0]), float(walls[-1, 1])
+    x_start = float(walls[0, 0])
     m = DOMAIN_MARGIN
     hydraulic = {
         "kind": kind,
@@ -106,22 +173,47 @@ def hydraulic_layout(kind, verts, *, tank_length, initial_head, crest_length, cr
         "bottom_z": 0.0,
         "upstream_x": -min(3.5 * initial_head, 0.5 * tank_length),
     }
+    top = surface
+    if inflow is not None:  # the inflow level may lie above the initial one
+        head = inflow.head or head_from_discharge(inflow.q, crest_height, GRAVITY)
+        top = max(surface, crest_height + head)
+    spec = OpenBoundarySpec(inflow=inflow, outflow=Outflow(x=x_end, z=z_end, mode="delete"))
+    off = 0.08 * (top - z_low)
+    up = "reach" if inflow is not None else "tank"
+    dims = [dimension((-n_col * dx if inflow is not None else -tank_length, z_low - off),
+                      (0.0, z_low - off), f"{up} {tank_length:.3f} m", (0.0, -0.5 * off)),
+            dimension((0.5 * crest_length, 0.0), (0.5 * crest_length, crest_height),
+                      f"P = {crest_height:.3f} m", (0.0, 0.0)),
+            dimension((0.0, crest_height + off), (crest_length, crest_height + off),
+                      f"crest {crest_length:.3f} m", (0.0, 0.5 * off)),
+            dimension((-0.5 * off, crest_height), (-0.5 * off, surface),
+                      f"H0 = {initial_head:.3f} m ", (-0.2 * off, 0.0), "right"),
+            *dimensions]
     return Layout(x, z, [walls], area, still_water_level=surface, depth=surface,
-                  height_scale=surface - z_low,
-                  domain=(-tank_length - m, x_end + m, z_low - m, float(walls[:, 1].max()) + m),
-                  hydraulic=hydraulic, meta=dict(meta or {}, x_end=x_end, z_low=z_low))
+                  height_scale=top - z_low,
+                  domain=(x_start - m, x_end + m, z_low - m, max(float(walls[:, 1].max()), top) + m),
+                  hydraulic=hydraulic,
+                  meta=dict(meta or {}, x_end=x_end, z_low=z_low, dimensions=dims),
+                  open_boundaries=spec)
 
 
 def broad_crested_weir(tank_length, initial_head, weir_height, crest_length,
-                       upstream_corner="sharp", corner_radius=0.0, downstream_length=1.0, *,
+                       upstream_corner="sharp", corner_radius=0.0, downstream_length=1.0,
+                       upstream="tank", reach_length=0.0, inflow_q=0.0, inflow_head=0.0, *,
                        dx, lattice="cartesian") -> Layout:
     """A broad-crested weir ``weir_height`` high and ``crest_length`` long (m) with a sharp or
     round upstream corner, an upstream tank ``tank_length`` long filled at rest to
-    ``initial_head`` above the crest, and a floor ``downstream_length`` long past the weir
-    (coordinates in the module docstring)."""
-    verts = tank_and_crest(tank_length, initial_head, crest_length, weir_height,
-                           upstream_corner, corner_radius, dx, "weir_height")
-    verts += [(crest_length, 0.0), (crest_length + downstream_length, 0.0)]
-    return hydraulic_layout("weir", verts, tank_length=tank_length, initial_head=initial_head,
+    ``initial_head`` above the crest (or an inflow reach, ``upstream = "inflow"``), and a
+    floor ``downstream_length`` long past the weir (coordinates in the module docstring)."""
+    length, inflow = upstream_reach(upstream, tank_length, reach_length, inflow_q, inflow_head,
+                                    initial_head, weir_height, dx)
+    verts = tank_and_crest(length, initial_head, crest_length, weir_height,
+                           upstream_corner, corner_radius, dx, "weir_height", inflow)
+    x_end = crest_length + downstream_length
+    verts += [(crest_length, 0.0), (x_end, 0.0)]
+    off = 0.08 * (weir_height + initial_head)
+    dims = [dimension((crest_length, -off), (x_end, -off), f"downstream {downstream_length:.3f} m",
+                      (0.0, -0.5 * off))]
+    return hydraulic_layout("weir", verts, tank_length=length, initial_head=initial_head,
                             crest_length=crest_length, crest_height=weir_height, dx=dx,
-                            lattice=lattice)
+                            lattice=lattice, inflow=inflow, dimensions=dims)

@@ -52,6 +52,10 @@ def _cmd_check(args) -> int:
           f"({case.physics['boundary']})")
     print(f"dx = {k.dx:g} m, h = {k.h:.4g} m, c0 = {k.c0:.4g} m/s, "
           f"dt ~ {min(dt_cv, dt_f):.3g} s, particle mass {k.mass:.4g} kg/m")
+    if sim.open_boundaries is not None:
+        n_buffer = int((pa.kind == 2).sum())
+        print(f"open boundaries ({n_buffer} buffer particles): "
+              f"{sim.open_boundaries.describe()}")
     png = Path(args.png or Path(args.case).with_suffix(".png"))
     plot_layout(sim, png)
     print(f"wrote {png}")

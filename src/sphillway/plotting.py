@@ -42,16 +42,26 @@ def _marker_size(ax, fig, dx, xs):
 
 
 def plot_layout(sim, path) -> Path:
-    """Fluid particles, wall particles with their normals and the main dimensions."""
+    """Fluid particles, wall particles with their normals, open-boundary buffers with the
+    inlet and outlet lines, and the main dimensions (arrows with labels, from the builder's
+    ``layout.meta["dimensions"]``)."""
     pa, w, k = sim.particles, sim.walls, sim.constants
     fluid = pa.kind == 0
-    xs = np.concatenate([pa.x, w.x])
-    zs = np.concatenate([pa.z, w.z])
+    dyn = pa.kind == 1
+    buf = pa.kind == 2
+    ob = sim.open_boundaries
+    dims = sim.layout.meta.get("dimensions", [])
+    ends = [d[key] for d in dims for key in ("start", "end")]
+    xs = np.concatenate([pa.x, w.x, [e[0] for e in ends]])
+    zs = np.concatenate([pa.z, w.z, [e[1] for e in ends]])
     fig, ax = _figure(xs, zs)
     s = _marker_size(ax, fig, k.dx, xs)
     ax.scatter(pa.x[fluid], pa.z[fluid], s=s, c="tab:blue", lw=0, label="fluid")
-    if (~fluid).any():
-        ax.scatter(pa.x[~fluid], pa.z[~fluid], s=s, c="0.4", lw=0, label="dynamic wall")
+    if dyn.any():
+        ax.scatter(pa.x[dyn], pa.z[dyn], s=s, c="0.4", lw=0, label="dynamic wall")
+    if buf.any():
+        ax.scatter(pa.x[buf], pa.z[buf], s=s, c="tab:orange", lw=0,
+                   label="inflow / outflow buffer")
     if len(w):
         ax.scatter(w.x, w.z, s=s, c="0.3", lw=0, label="repulsive wall")
         step = max(len(w) // 60, 1)
@@ -62,12 +72,35 @@ def plot_layout(sim, path) -> Path:
     x0, x1 = float(pa.x[fluid].min()), float(pa.x[fluid].max())
     ax.set_title(f"{sim.case.kind}: {int(fluid.sum())} fluid particles, dx = {k.dx:g} m, "
                  f"h = {k.h:.3g} m, c0 = {k.c0:.3g} m/s\nfluid from x = {x0:.3f} to "
-                 f"{x1:.3f} m, still-water level z = {k.z_swl:.3f} m")
+                 f"{x1:.3f} m, still-water level z = {k.z_swl:.3f} m", fontsize=9)
     ax.axhline(k.z_swl, color="tab:blue", lw=0.5, ls="--")
-    ax.legend(loc="upper right", fontsize=7)
+    # the view: everything, dimension lines included, with room above for the labels
+    pad = 0.04 * max(float(np.ptp(xs)), float(np.ptp(zs)), k.dx)
+    z_top = float(np.max(zs)) + pad
+    ax.set_xlim(float(np.min(xs)) - pad, float(np.max(xs)) + pad)
+    ax.set_ylim(float(np.min(zs)) - 2.0 * pad, z_top + 3.0 * pad)
+    if ob is not None:
+        if ob.spec.inflow is not None:
+            ax.axvline(ob.x_in, color="tab:orange", lw=0.8, ls="--")
+            ax.text(ob.x_in, z_top, f"inlet x = {ob.x_in:.3g} m: q = {ob.q:.4g} m²/s, "
+                    f"d = {ob.depth:.3g} m, U = {ob.u_in:.3g} m/s", fontsize=7, va="bottom",
+                    ha="left", color="tab:orange")
+        if ob.spec.outflow is not None:
+            ax.axvline(ob.x_out, color="tab:orange", lw=0.8, ls=":")
+            what = "particles deleted" if ob.mode == "delete" else "outflow buffer"
+            ax.text(ob.x_out, z_top + 1.5 * pad, f"outlet x = {ob.x_out:.3g} m ({what})",
+                    fontsize=7, va="bottom", ha="right", color="tab:orange")
+    for d in dims:
+        (xa, za), (xb, zb) = d["start"], d["end"]
+        ax.annotate("", xy=(xb, zb), xytext=(xa, za),
+                    arrowprops=dict(arrowstyle="<->", lw=0.7, color="k", shrinkA=0, shrinkB=0))
+        ax.text(0.5 * (xa + xb) + d["offset"][0], 0.5 * (za + zb) + d["offset"][1], d["label"],
+                fontsize=7, ha=d.get("align", "center"), va="center",
+                bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.8))
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
     fig.tight_layout()
     path = Path(path)
-    fig.savefig(path)
+    fig.savefig(path, bbox_inches="tight")
     import matplotlib.pyplot as plt
 
     plt.close(fig)
@@ -101,7 +134,9 @@ def plot_frame(output_file, frame=None, time=None, field="speed", path=None) -> 
     fig, ax = _figure(np.concatenate([d["x"], wx]), np.concatenate([d["z"], wz]))
     s = _marker_size(ax, fig, dx, np.concatenate([d["x"], wx]))
     ax.scatter(wx, wz, s=s, c="0.6", lw=0)
-    ax.scatter(d["x"][~fluid], d["z"][~fluid], s=s, c="0.6", lw=0)
+    buf = d["kind"] == 2
+    ax.scatter(d["x"][~fluid & ~buf], d["z"][~fluid & ~buf], s=s, c="0.6", lw=0)
+    ax.scatter(d["x"][buf], d["z"][buf], s=s, c="tab:orange", lw=0)
     sc = ax.scatter(d["x"][fluid], d["z"][fluid], s=s, c=d[field][fluid], cmap="viridis", lw=0)
     fig.colorbar(sc, ax=ax, label=FIELD_LABELS[field], shrink=0.8)
     ax.set_title(f"{Path(output_file).name}: frame {names[idx]}, t = {t:.3f} s")

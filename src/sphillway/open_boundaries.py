@@ -40,14 +40,21 @@ Outflow, two modes
     removed (counted *out*).  Beyond that line the water is falling freely and no longer acts
     on the flow upstream.
 
-    ``"buffer"`` (subcritical channel outlet, zero-gradient): a fluid particle crossing
-    ``x_out`` becomes a buffer particle (counted *out*), keeps its density and moves on
-    kinematically; all outflow-buffer particles move as one block with ``w = 0`` and
-    ``u = max(Ū, u_min)``, ``Ū`` the mean horizontal velocity of the fluid in the slab
-    ``x_out - 2h < x < x_out`` (``u_min = 0.1 U_in``, so that the buffer always drains).
-    They are deleted ``layers dx`` past ``x_out``.  The fluid at the outlet thus sees
-    neighbours with its own velocity and a frozen, nearly hydrostatic pressure, instead of
-    a void into which it would accelerate.
+    ``"buffer"`` (subcritical channel outlet): a fluid particle crossing ``x_out`` becomes a
+    buffer particle (counted *out*) and moves on kinematically, ``w = 0``, as one block with
+    the velocity ``u_b`` of the *incoming* shallow-water characteristic of the reference
+    (inflow) state, ``u_b - 2 sqrt(g h_out) = U_in - 2 sqrt(g d)``, where ``h_out`` is the
+    depth measured just upstream of the outlet (volume per unit length under a 1-D cubic
+    B-spline window, smooth as particle columns cross it).  This is the classic
+    non-reflecting condition for long waves: a rise ``δ`` leaves at ``(u + c) δ``.  The
+    outflow-buffer density is hydrostatic below the measured level, so the fluid at the outlet
+    sees neighbours at its own depth and velocity instead of a void.  ``u_b >= 0.1 U_in``, so
+    the buffer always drains; its particles are deleted ``layers dx`` past ``x_out``.
+    (Tried first on the 1 m channel of the tests: the mean upstream velocity with frozen
+    density let the channel fill up, storage +37 % in 4 s; the same velocity with the density
+    hydrostatic at the inflow depth left a slow seiche, mid-channel ``q`` from -11 % to +7 %.)
+    Dynamic wall particles under a buffer get the buffer's hydrostatic density (continuity
+    alone would let it drift where buffer particles appear or vanish above them).
 
     Fluid crossing the inlet line upstream (``x < x_in``, back-flow into the buffer) is
     deleted and counted *out* as well.
@@ -64,8 +71,10 @@ Mass accounting
 Limits: the inflow imposes depth *and* velocity (both characteristics), so a wave reaching
 the inlet from downstream is reflected there, and fluid rising above the imposed depth at the
 inlet flows back over the buffer and is deleted (counted out).  The ``"buffer"`` outlet is
-only approximately non-reflecting (zero gradient of the mean velocity, frozen density).
-Buffers are vertical, on a horizontal floor, with the flow in ``+x``.
+non-reflecting only for long waves in the mean (depth-averaged, one velocity for the whole
+buffer) and assumes the reference state is the far-downstream flow; started from rest, a
+1 m channel needs about 5 s to settle (a slow, damped exchange of storage).  Buffers are
+vertical, on a horizontal floor, with the flow in ``+x``; all particles have one mass.
 """
 
 from __future__ import annotations

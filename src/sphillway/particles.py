@@ -37,6 +37,7 @@ class ParticleArrays:
 
     def __init__(self, n: int = 0):
         object.__setattr__(self, "_fields", {})
+        object.__setattr__(self, "_fill", {})
         for name, dtype in _BASE_FIELDS.items():
             self._fields[name] = np.zeros(n, dtype=dtype)
         object.__setattr__(self, "next_id", n)
@@ -77,16 +78,19 @@ class ParticleArrays:
         return tuple(self._fields)
 
     def add_field(self, name: str, dtype=np.float64, fill=0.0) -> np.ndarray:
-        """Add a per-particle field (no-op if present) and return it."""
+        """Add a per-particle field (no-op if present) and return it.  ``fill`` is also the
+        value particles appended later get when the field is not given."""
         if name not in self._fields:
             self._fields[name] = np.full(self.n, fill, dtype=dtype)
+            self._fill[name] = fill
         return self._fields[name]
 
     # -- changes of the particle set ----------------------------------------------------------
     def append(self, **values) -> np.ndarray:
         """Append particles; ``values`` maps field names to arrays of equal length.
 
-        Fields not given are zero.  New ids are assigned and returned.
+        Fields not given take their ``fill`` value (zero unless :meth:`add_field` said
+        otherwise).  New ids are assigned and returned.
         """
         m = len(next(iter(values.values())))
         new_ids = np.arange(self.next_id, self.next_id + m, dtype=np.int64)
@@ -98,7 +102,7 @@ class ParticleArrays:
                 if extra.shape != (m,):
                     raise ValueError(f"appended field {name!r} must have length {m}")
             else:
-                extra = np.zeros(m, dtype=arr.dtype)
+                extra = np.full(m, self._fill.get(name, 0), dtype=arr.dtype)
             self._fields[name] = np.concatenate([arr, extra])
         unknown = set(values) - set(self._fields)
         if unknown:
@@ -124,6 +128,7 @@ class ParticleArrays:
         new = ParticleArrays(0)
         for name, arr in self._fields.items():
             new._fields[name] = arr.copy()
+        new._fill.update(self._fill)
         object.__setattr__(new, "next_id", self.next_id)
         return new
 

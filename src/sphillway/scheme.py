@@ -64,7 +64,7 @@ KERNEL_CORRECTIONS = ("none", "kernel", "gradient")
 #: dimensionless: 1 in the bulk, about 1/4 at a flat free surface and 1/16 in a corner; a
 #: splash particle with one or two neighbours has ``det M_a`` near 0 and an inverse that
 #: would blow its forces up.
-GRADIENT_SINGULAR_TOL = 0.01
+GRADIENT_SINGULAR_TOL = 0.1
 
 _FLUID = 0
 _WALL = 1
@@ -107,7 +107,11 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
         symmetric form, so momentum stays exactly conserved.  ``m_xx`` receives the new ``S``.
     ``"gradient"``: ``∇̃_a W_ab = L_a ∇_a W_ab`` with ``L_a = M_a⁻¹``,
         ``M_a = Σ_b V_b ∇_a W_ab ⊗ (r_b - r_a)`` (``c`` holds ``L``, ``m`` receives the new
-        ``M``; see :func:`sphillway.corrections.gradient_correction_matrix`).
+        ``M``; see :func:`sphillway.corrections.gradient_correction_factors`).  Continuity
+        and the velocity gradient use ``L_a ∇W_ab``, which makes them exact for linear
+        velocity fields; the momentum terms use ``½(L_a + L_b) ∇W_ab``, which keeps them
+        antisymmetric (momentum conserved) -- with ``L_a`` alone the dam break blew up at
+        t = 0.05 s where the free surface leaves the wall.
 
     Compiled with ``fastmath``: results are still identical run to run at a fixed thread
     count (each particle sums its own neighbours in a fixed order).
@@ -208,12 +212,20 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
                         scale = 0.5 * (l_xx + c_xx[b])
                         gx *= scale
                         gz *= scale
+                    # (mx, mz): the gradient of the momentum terms, symmetric in a and b
+                    mx = gx
+                    mz = gz
                     if use_gradient_kc:
                         s_xx -= v_b * gx * dx
                         s_xz -= v_b * gx * dz
                         s_zx -= v_b * gz * dx
                         s_zz -= v_b * gz * dz
-                        gx, gz = l_xx * gx + l_xz * gz, l_zx * gx + l_zz * gz
+                        cx = l_xx * gx + l_xz * gz
+                        cz = l_zx * gx + l_zz * gz
+                        mx = 0.5 * (cx + c_xx[b] * gx + c_xz[b] * gz)
+                        mz = 0.5 * (cz + c_zx[b] * gx + c_zz[b] * gz)
+                        gx = cx
+                        gz = cz
                     du = ua - u[b]
                     dw = wa - w[b]
                     m_b = mass[b]
@@ -263,8 +275,8 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
                         fp += artificial_viscosity(m_b, alpha, h, c_a,
                                                    sound_speed(rho[b], rho0, c0),
                                                    inv_rho_sum, udotr, inv_r2eta)
-                    acc_x += fp * gx
-                    acc_z += fp * gz
+                    acc_x += fp * mx
+                    acc_z += fp * mz
                     if use_laminar:
                         fl = laminar_viscosity(m_b, nu0, inv_rho_sum, f_ab, r2, inv_r2eta)
                         acc_x += fl * du
@@ -273,8 +285,8 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
                         sxx = txx_a + txx[b]
                         sxz = txz_a + txz[b]
                         szz = tzz_a + tzz[b]
-                        acc_x += m_b * (sxx * gx + sxz * gz)
-                        acc_z += m_b * (sxz * gx + szz * gz)
+                        acc_x += m_b * (sxx * mx + sxz * mz)
+                        acc_z += m_b * (sxz * mx + szz * mz)
                         dudx -= v_b * du * gx
                         dudz -= v_b * du * gz
                         dwdx -= v_b * dw * gx

@@ -7,6 +7,7 @@ The public API::
     sim = sphillway.Simulation(case)
     sim.run(output="out.h5")
     frame = sphillway.read_frame("out.h5", -1)
+    sphillway.resume("out.h5", until=2.0)           # continue from out.ckpt.h5
 """
 
 __version__ = "0.1.0"
@@ -16,7 +17,8 @@ from .io import frame_count, read_attrs, read_frame  # noqa: E402
 from .kernels import KERNELS, get_kernel  # noqa: E402
 from .neighbours import neighbour_pairs  # noqa: E402
 from .simulation import Simulation, SimulationError  # noqa: E402
+from .checkpoint import resume  # noqa: E402
 
 __all__ = ["__version__", "Case", "CaseError", "load_case", "Simulation", "SimulationError",
            "read_frame", "read_attrs", "frame_count", "get_kernel", "KERNELS",
-           "neighbour_pairs"]
+           "neighbour_pairs", "resume"]

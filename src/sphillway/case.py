@@ -147,6 +147,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "threads": Key(0, int, lo=0, doc="Numba threads; 0 = all cores"),
         "resort_interval": Key(20, int, lo=1, doc="steps between cell re-sorts of the arrays"),
         "max_steps": Key(0, int, lo=0, doc="stop after this many steps; 0 = no limit"),
+        "checkpoint_interval": Key(600.0, float, **_POS,
+                                   doc="wall-clock seconds between checkpoints (OUT.ckpt.h5)"),
     },
     "output": {
         "path": Key("out.h5", str, doc="HDF5 output file"),

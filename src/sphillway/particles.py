@@ -120,6 +120,24 @@ class ParticleArrays:
         for name in self._fields:
             self._fields[name] = self._fields[name][order]
 
+    @classmethod
+    def from_arrays(cls, fields: dict, next_id: int) -> "ParticleArrays":
+        """Particle arrays holding exactly ``fields`` (name → 1-D array, in that order) and
+        the id counter ``next_id``: the inverse of reading every field (checkpoints)."""
+        missing = set(_BASE_FIELDS) - set(fields)
+        if missing:
+            raise KeyError(f"particle fields missing: {sorted(missing)}")
+        lengths = {len(a) for a in fields.values()}
+        if len(lengths) != 1:
+            raise ValueError(f"particle fields of unequal lengths {sorted(lengths)}")
+        new = cls(0)
+        new._fields.clear()
+        for name, arr in fields.items():
+            dtype = _BASE_FIELDS.get(name, np.asarray(arr).dtype)
+            new._fields[name] = np.array(arr, dtype=dtype)
+        object.__setattr__(new, "next_id", int(next_id))
+        return new
+
     def copy(self) -> "ParticleArrays":
         new = ParticleArrays(0)
         for name, arr in self._fields.items():

@@ -243,46 +243,120 @@ class Simulation:
                            self.constants.h)
 
     def add_callback(self, func, interval: float):
-        """Call ``func(sim)`` every ``interval`` seconds of simulated time (and at t = 0)."""
-        self.callbacks.append([func, float(interval), self.time])
+        """Call ``func(sim)`` every ``interval`` seconds of simulated time (and at t = 0).
+
+        After :meth:`from_checkpoint`, callbacks added in the original order with the
+        original intervals continue the stored schedule (functions cannot be stored)."""
+        start = self.time
+        saved = getattr(self, "_saved_callbacks", ())
+        i = len(self.callbacks)
+        if i < len(saved) and saved[i][0] == float(interval):
+            start = saved[i][1]
+        self.callbacks.append([func, float(interval), start])
+
+    # -- checkpoints (sphillway.checkpoint) -----------------------------------------------------
+    def get_state(self) -> dict:
+        """What the next step depends on beyond the case: every particle field (in array
+        order, not copied), the id counter, time, step count, time steps and the callback
+        schedule ``(interval, next time)``."""
+        pa = self.particles
+        return {"particles": {name: pa[name] for name in pa.field_names},
+                "next_id": pa.next_id, "time": self.time, "step_count": self.step_count,
+                "dt": self.dt, "dt_initial": self.dt_initial,
+                "stepping_seconds": self.stepping_seconds,
+                "callbacks": [(cb[1], cb[2]) for cb in self.callbacks]}
+
+    def set_state(self, state: dict):
+        """Restore what :meth:`get_state` returned (the particle fields must be those this
+        simulation's options create)."""
+        fields = state["particles"]
+        if set(fields) != set(self.particles.field_names):
+            raise ValueError(f"stored particle fields {sorted(fields)} do not match this run's "
+                             f"{sorted(self.particles.field_names)}")
+        self.particles = ParticleArrays.from_arrays(fields, state["next_id"])
+        self.time = float(state["time"])
+        self.step_count = int(state["step_count"])
+        self.dt = float(state["dt"])
+        self.dt_initial = float(state["dt_initial"])
+        self.stepping_seconds = float(state.get("stepping_seconds", 0.0))
+        self._saved_callbacks = [tuple(c) for c in state.get("callbacks", ())]
+        self.forces = {}  # every step re-evaluates them before reading them
+
+    @classmethod
+    def from_checkpoint(cls, path, layout: Layout | None = None) -> "Simulation":
+        """The simulation stored in a checkpoint file (``OUT.ckpt.h5``); its next
+        :meth:`run` continues the interrupted one (same output file, frame numbering and
+        schedule).  Pass ``layout`` if the run was built from a custom layout."""
+        from .checkpoint import load_simulation
+
+        return load_simulation(path, layout=layout)
 
     def run(self, until: float | None = None, output=None, *, overwrite: bool = False,
-            progress: bool | None = None, log=None):
+            progress: bool | None = None, log=None, checkpoint=None):
         """Advance to ``until`` (s, default ``run.t_end``), saving a frame every
         ``run.output_interval`` to ``output`` (an HDF5 path; ``None``: no file).
 
         Returns ``self``.  ``progress`` shows a progress bar (default: when stderr is a
-        terminal); ``log(msg)`` receives one line per saved frame.
+        terminal); ``log(msg)`` receives one line per saved frame.  ``checkpoint`` is the
+        checkpoint file, written every ``run.checkpoint_interval`` s of wall time and at the
+        end (default: ``OUT.ckpt.h5`` beside ``output``, none without an output; ``False``:
+        none); see :mod:`sphillway.checkpoint`.  After :meth:`from_checkpoint` the run
+        continues the stored one and appends to ``output``.
         """
         import sys
+        import uuid
 
         from tqdm import tqdm
 
+        from .checkpoint import Checkpointer, checkpoint_path
+
+        restored = self.__dict__.pop("_restored", None)
         until = self.case.run["t_end"] if until is None else float(until)
         interval = self.case.run["output_interval"]
         max_steps = self.case.run["max_steps"]
-        writer = OutputWriter(output, self, overwrite=overwrite) if output else None
+        if checkpoint is None:
+            checkpoint = checkpoint_path(output) if output else None
+        elif checkpoint is False:
+            checkpoint = None
+        if restored:
+            run_id, next_frame = restored["run_id"], restored["next_frame"]
+            frames = restored["frames_written"]
+            writer = OutputWriter.reopen(output, self, frames, run_id) if output else None
+        else:
+            run_id, next_frame, frames = uuid.uuid4().hex, self.time, 0
+            writer = OutputWriter(output, self, overwrite=overwrite, run_id=run_id) if output else None
+        ckpt = Checkpointer(checkpoint, self.case.run["checkpoint_interval"], run_id)
+        if not restored:
+            ckpt.discard_stale()
         if progress is None:
             progress = sys.stderr.isatty()
         bar = tqdm(total=until, initial=self.time, unit="s", disable=not progress,
                    bar_format="{l_bar}{bar}| {n:.3f}/{total:.3f} s [{elapsed}<{remaining}{postfix}]")
-        next_frame = self.time
         steps_at_start, wall0 = self.step_count, _time.perf_counter()
+        # A checkpoint is taken after the callbacks and the frame of an iteration, so a
+        # resumed run skips them in its first iteration.
+        skip_outputs = bool(restored)
         try:
             while True:
-                for cb in self.callbacks:
-                    if self.time >= cb[2] - 1e-12:
-                        cb[0](self)
-                        cb[2] += cb[1]
-                if self.time >= next_frame - 1e-12:
-                    self.check()
-                    leaks = self.leak_count()
-                    if writer:
-                        writer.write_frame(self, leaks=leaks)
-                    if log:
-                        log(f"t = {self.time:.4f} s  step {self.step_count}  "
-                            f"particles {self.particles.n}  dt {self.dt:.3g} s  leaks {leaks}")
-                    next_frame += interval
+                if skip_outputs:
+                    skip_outputs = False
+                else:
+                    for cb in self.callbacks:
+                        if self.time >= cb[2] - 1e-12:
+                            cb[0](self)
+                            cb[2] += cb[1]
+                    if self.time >= next_frame - 1e-12:
+                        self.check()
+                        leaks = self.leak_count()
+                        if writer:
+                            writer.write_frame(self, leaks=leaks)
+                        if log:
+                            log(f"t = {self.time:.4f} s  step {self.step_count}  "
+                                f"particles {self.particles.n}  dt {self.dt:.3g} s  leaks {leaks}")
+                        next_frame += interval
+                        frames += 1
+                    if ckpt.due():
+                        ckpt.write(self, next_frame, frames)
                 if self.time >= until - 1e-12 or (max_steps and self.step_count >= max_steps):
                     break
                 dt = self.step()
@@ -296,6 +370,7 @@ class Simulation:
                         f"{steps / el:.0f} steps/s, {self.particles.n} particles, "
                         f"{el / max(steps, 1) / self.particles.n * 1e9:.0f} ns/particle-step",
                         refresh=False)
+            ckpt.write(self, next_frame, frames)  # the end of the run (not after an error)
         finally:
             bar.close()
             if writer:

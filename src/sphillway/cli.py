@@ -1,4 +1,4 @@
-"""The ``sphillway`` command (SPEC §6): ``run``, ``check``, ``analyze``, ``plot``.
+"""The ``sphillway`` command (SPEC §6): ``run``, ``resume``, ``check``, ``analyze``, ``plot``.
 
 Errors in the input or a diverging run end with a one-line reason on stderr and a non-zero
 exit code, never a traceback.
@@ -36,6 +36,19 @@ def _cmd_run(args) -> int:
     return 0
 
 
+def _cmd_resume(args) -> int:
+    from .checkpoint import checkpoint_path, resume
+
+    log = None if args.quiet else (lambda msg: print(msg, file=sys.stderr))
+    ckpt = Path(args.checkpoint) if args.checkpoint else checkpoint_path(args.output_file)
+    sim = resume(args.output_file, until=args.until, checkpoint=ckpt,
+                 progress=False if args.quiet else None, log=log)
+    if not args.quiet:
+        print(f"t = {sim.time:.6g} s, step {sim.step_count}, {sim.particles.n} particles; "
+              f"output {args.output_file}, checkpoint {ckpt}", file=sys.stderr)
+    return 0
+
+
 def _cmd_check(args) -> int:
     from .case import load_case
     from .plotting import plot_layout
@@ -65,11 +78,20 @@ def _cmd_analyze(args) -> int:
 
 
 def _cmd_plot(args) -> int:
-    from .plotting import plot_frame
+    from .plotting import animate, plot_frame
 
-    png = plot_frame(args.output_file, frame=args.frame, time=args.time, field=args.field,
-                     path=args.png)
-    print(f"wrote {png}")
+    if args.png and args.out:
+        raise ValueError("give --out or --png, not both")
+    if args.animate:
+        if args.frame is not None or args.time is not None:
+            raise ValueError("--animate shows every frame: drop --frame/--time")
+        if args.png:
+            raise ValueError("--animate writes a movie: use --out FILE.mp4|FILE.gif")
+        path = animate(args.output_file, field=args.field, path=args.out, fps=args.fps)
+    else:
+        path = plot_frame(args.output_file, frame=args.frame, time=args.time, field=args.field,
+                          path=args.out or args.png)
+    print(f"wrote {path}")
     return 0
 
 
@@ -87,6 +109,13 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("-q", "--quiet", action="store_true", help="no progress bar or log lines")
     r.set_defaults(func=_cmd_run)
 
+    rs = sub.add_parser("resume", help="continue a run from its checkpoint, appending frames")
+    rs.add_argument("output_file", help="output file of the run (its checkpoint is OUT.ckpt.h5)")
+    rs.add_argument("--until", type=float, help="simulated end time (s; default: run.t_end)")
+    rs.add_argument("--checkpoint", help="checkpoint file (default: OUT.ckpt.h5)")
+    rs.add_argument("-q", "--quiet", action="store_true", help="no progress bar or log lines")
+    rs.set_defaults(func=_cmd_resume)
+
     c = sub.add_parser("check", help="validate a case, print its numbers, draw its particles")
     c.add_argument("case")
     c.add_argument("--png", help="picture of the particles (default: CASE.png)")
@@ -98,13 +127,18 @@ def build_parser() -> argparse.ArgumentParser:
     add_analyze_arguments(a)
     a.set_defaults(func=_cmd_analyze)
 
-    pl = sub.add_parser("plot", help="picture of one frame of an output file")
+    pl = sub.add_parser("plot", help="picture of one frame, or an animation of all frames")
     pl.add_argument("output_file")
     g = pl.add_mutually_exclusive_group()
     g.add_argument("--frame", type=int, help="frame index (default: last)")
     g.add_argument("--time", type=float, help="frame nearest this time (s)")
     pl.add_argument("--field", default="speed", choices=("p", "speed", "rho", "u", "w"))
-    pl.add_argument("--png", help="output picture (default: OUT_frameNNNNNN_FIELD.png)")
+    pl.add_argument("--animate", action="store_true",
+                    help="animate every frame: MP4 if ffmpeg is on PATH, else GIF")
+    pl.add_argument("--fps", type=float, default=10.0, help="animation frames per second")
+    pl.add_argument("--out", help="output file (default: OUT_frameNNNNNN_FIELD.png, "
+                                  "with --animate OUT_FIELD.mp4 or .gif)")
+    pl.add_argument("--png", help="output picture (same as --out without --animate)")
     pl.set_defaults(func=_cmd_plot)
     return p
 

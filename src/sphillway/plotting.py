@@ -1,4 +1,5 @@
-"""Pictures of a case's particles and of saved frames (matplotlib, Agg backend)."""
+"""Pictures of a case's particles and of saved frames, and animations of a run (matplotlib,
+Agg backend)."""
 
 from __future__ import annotations
 
@@ -6,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["plot_layout", "plot_frame", "FIELD_LABELS"]
+__all__ = ["plot_layout", "plot_frame", "animate", "FIELD_LABELS", "animation_path"]
 
 FIELD_LABELS = {
     "p": "pressure p (Pa)",
@@ -74,16 +75,31 @@ def plot_layout(sim, path) -> Path:
     return path
 
 
+def _frame_names(f, output_file):
+    names = sorted(f["frames"])
+    if not names:
+        raise ValueError(f"{output_file} holds no frame")
+    return names
+
+
+def _frame_data(g) -> dict:
+    d = {n: g[n][()] for n in ("x", "z", "u", "w", "rho", "p", "kind")}
+    d["speed"] = np.hypot(d["u"], d["w"])
+    return d
+
+
+def _check_field(field):
+    if field not in FIELD_LABELS:
+        raise ValueError(f"--field {field!r}; allowed: {', '.join(FIELD_LABELS)}")
+
+
 def plot_frame(output_file, frame=None, time=None, field="speed", path=None) -> Path:
     """One saved frame coloured by ``field`` with walls in grey; returns the PNG path."""
     import h5py
 
-    if field not in FIELD_LABELS:
-        raise ValueError(f"--field {field!r}; allowed: {', '.join(FIELD_LABELS)}")
+    _check_field(field)
     with h5py.File(output_file, "r") as f:
-        names = sorted(f["frames"])
-        if not names:
-            raise ValueError(f"{output_file} holds no frame")
+        names = _frame_names(f, output_file)
         if time is not None:
             times = np.array([f["frames"][n].attrs["time"] for n in names])
             idx = int(np.argmin(np.abs(times - time)))
@@ -92,11 +108,10 @@ def plot_frame(output_file, frame=None, time=None, field="speed", path=None) -> 
             if not -len(names) <= idx < len(names):
                 raise ValueError(f"--frame {frame} out of range [0, {len(names) - 1}]")
         g = f["frames"][names[idx]]
-        d = {n: g[n][()] for n in ("x", "z", "u", "w", "rho", "p", "kind")}
+        d = _frame_data(g)
         t = float(g.attrs["time"])
         wx, wz = f["walls"]["x"][()], f["walls"]["z"][()]
         dx = float(f.attrs["dx"])
-    d["speed"] = np.hypot(d["u"], d["w"])
     fluid = d["kind"] == 0
     fig, ax = _figure(np.concatenate([d["x"], wx]), np.concatenate([d["z"], wz]))
     s = _marker_size(ax, fig, dx, np.concatenate([d["x"], wx]))
@@ -112,4 +127,99 @@ def plot_frame(output_file, frame=None, time=None, field="speed", path=None) -> 
     import matplotlib.pyplot as plt
 
     plt.close(fig)
+    return path
+
+
+def animation_path(output_file, field="speed", path=None) -> Path:
+    """Where :func:`animate` writes: ``path``, else ``OUT_FIELD.mp4`` when ffmpeg is on PATH,
+    else ``OUT_FIELD.gif``."""
+    import shutil
+
+    if path:
+        return Path(path)
+    suffix = ".mp4" if shutil.which("ffmpeg") else ".gif"
+    return Path(output_file).with_name(f"{Path(output_file).stem}_{field}{suffix}")
+
+
+def _movie_writer(path: Path, fps: float):
+    import shutil
+
+    from matplotlib import animation
+
+    suffix = path.suffix.lower()
+    if suffix == ".gif":
+        return animation.PillowWriter(fps=fps)
+    if suffix == ".mp4":
+        if not shutil.which("ffmpeg"):
+            raise ValueError(f"writing {path.name} needs ffmpeg on PATH; ask for a .gif instead")
+        # H.264 in yuv420p plays everywhere but needs even frame sizes
+        return animation.FFMpegWriter(fps=fps, extra_args=[
+            "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-pix_fmt", "yuv420p"])
+    raise ValueError(f"animation file {path.name}: use .mp4 (needs ffmpeg) or .gif")
+
+
+def animate(output_file, field="speed", path=None, fps=10.0, dpi=100) -> Path:
+    """Every saved frame of ``output_file`` as an animation coloured by ``field`` (fixed
+    colour scale over the run, equal axes, walls and dynamic wall particles in grey); MP4 when
+    ffmpeg is on PATH, else GIF (Pillow).  Returns the file written.  Frames are read one at a
+    time, so long runs need no more memory than one frame."""
+    import h5py
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FuncAnimation
+
+    _check_field(field)
+    path = animation_path(output_file, field, path)
+    writer = _movie_writer(path, fps)
+    with h5py.File(output_file, "r") as f:
+        names = _frame_names(f, output_file)
+        frames = f["frames"]
+        wx, wz = f["walls"]["x"][()], f["walls"]["z"][()]
+        dx = float(f.attrs["dx"])
+        # one pass for the extent and the colour scale of the whole run
+        lo, hi = [np.inf, np.inf, np.inf], [-np.inf, -np.inf, -np.inf]
+        for n in names:
+            d = _frame_data(frames[n])
+            fl = d["kind"] == 0
+            for i, v in enumerate((d["x"], d["z"], d[field][fl])):
+                if v.size:
+                    lo[i], hi[i] = min(lo[i], float(v.min())), max(hi[i], float(v.max()))
+        xs = np.concatenate([wx, [lo[0], hi[0]]]) if np.isfinite(lo[0]) else wx
+        zs = np.concatenate([wz, [lo[1], hi[1]]]) if np.isfinite(lo[1]) else wz
+        vmin, vmax = (lo[2], hi[2]) if np.isfinite(lo[2]) else (0.0, 1.0)
+        if vmax <= vmin:
+            vmin, vmax = vmin - 0.5, vmax + 0.5
+        fig, ax = _figure(xs, zs)
+        fig.set_dpi(dpi)
+        pad = 2.0 * dx
+        ax.set_xlim(float(xs.min()) - pad, float(xs.max()) + pad)
+        ax.set_ylim(float(zs.min()) - pad, float(zs.max()) + pad)
+        s = _marker_size(ax, fig, dx, xs)
+        ax.scatter(wx, wz, s=s, c="0.6", lw=0)
+        empty = np.zeros((0, 2))
+        solid = ax.scatter(empty[:, 0], empty[:, 1], s=s, c="0.6", lw=0)
+        sc = ax.scatter(empty[:, 0], empty[:, 1], s=s, c=np.zeros(0), cmap="viridis",
+                        vmin=vmin, vmax=vmax, lw=0)
+        fig.colorbar(sc, ax=ax, label=FIELD_LABELS[field], shrink=0.8)
+        title = ax.set_title("")
+        fig.tight_layout()
+
+        def update(i):
+            g = frames[names[i]]
+            d = _frame_data(g)
+            fl = d["kind"] == 0
+            sc.set_offsets(np.column_stack([d["x"][fl], d["z"][fl]]))
+            sc.set_array(d[field][fl])
+            solid.set_offsets(np.column_stack([d["x"][~fl], d["z"][~fl]]))
+            title.set_text(f"{Path(output_file).name}: frame {names[i]}, "
+                           f"t = {float(g.attrs['time']):.3f} s")
+            return sc, solid, title
+
+        anim = FuncAnimation(fig, update, frames=len(names), blit=False, repeat=False)
+        try:
+            anim.save(str(path), writer=writer, dpi=dpi)
+        finally:
+            plt.close(fig)
     return path

@@ -140,7 +140,8 @@ def read_checkpoint(path) -> dict:
             callbacks = [tuple(map(float, row)) for row in f["callbacks"][()]]
     except OSError as exc:
         raise OSError(f"cannot read checkpoint {path}: {exc}") from None
-    state = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in a.items()}
+    state = {k: (v.decode() if isinstance(v, bytes) else v.item() if isinstance(v, np.generic)
+                 else v) for k, v in a.items()}
     for key in ("case", "run_id", "sphillway_version", "layout_digest"):
         state[key] = str(state[key])
     state["particles"] = particles

@@ -9,10 +9,10 @@ steady q(H_o) only as a check of order of magnitude.
 
 Open boundaries (inflow/outflow buffers) do not exist yet: water that passes the open end of
 the flume stops the run with a SimulationError (on the quick case at about t = 0.8 s).
-``--quick`` (dx = 0.025 m, a 1.0 m tank, 0.7 s, one thread) ends before that; the full run (dx = 0.005 m,
-the 4.82 m tank) goes as far as it can, the guard is caught and the frames saved up to then
-are analysed.  Once the buffers exist the full run will impose a steady discharge with them
-instead of draining a tank.
+``--quick`` (dx = 0.025 m, a 1.0 m tank, 0.7 s, one thread) ends before that; the full run
+(dx = 0.005 m, the 4.82 m tank) goes as far as it can, the guard is caught and the frames
+saved up to then are analysed.  Once the buffers exist the full run will impose a steady
+discharge with them instead of draining a tank.
 
     python3 examples/weir_hager_schwalt.py --quick --out weir_out      # < 2 min on 2 cores
     python3 examples/weir_hager_schwalt.py --out weir_out              # hours

@@ -267,12 +267,13 @@ class Simulation:
                 "callbacks": [(cb[1], cb[2]) for cb in self.callbacks]}
 
     def set_state(self, state: dict):
-        """Restore what :meth:`get_state` returned (the particle fields must be those this
-        simulation's options create)."""
+        """Restore what :meth:`get_state` returned (the stored particle fields must include
+        every field this simulation's options create; fields added during a run are kept)."""
         fields = state["particles"]
-        if set(fields) != set(self.particles.field_names):
-            raise ValueError(f"stored particle fields {sorted(fields)} do not match this run's "
-                             f"{sorted(self.particles.field_names)}")
+        missing = set(self.particles.field_names) - set(fields)
+        if missing:
+            raise ValueError(f"stored particle fields lack {sorted(missing)}, which this run's "
+                             "options need")
         self.particles = ParticleArrays.from_arrays(fields, state["next_id"])
         self.time = float(state["time"])
         self.step_count = int(state["step_count"])
@@ -310,7 +311,7 @@ class Simulation:
 
         from .checkpoint import Checkpointer, checkpoint_path
 
-        restored = self.__dict__.pop("_restored", None)
+        restored = getattr(self, "_restored", None)  # set by from_checkpoint
         until = self.case.run["t_end"] if until is None else float(until)
         interval = self.case.run["output_interval"]
         max_steps = self.case.run["max_steps"]
@@ -322,6 +323,7 @@ class Simulation:
             run_id, next_frame = restored["run_id"], restored["next_frame"]
             frames = restored["frames_written"]
             writer = OutputWriter.reopen(output, self, frames, run_id) if output else None
+            del self._restored  # consumed: a later run() continues in memory as usual
         else:
             run_id, next_frame, frames = uuid.uuid4().hex, self.time, 0
             writer = OutputWriter(output, self, overwrite=overwrite, run_id=run_id) if output else None

@@ -326,7 +326,8 @@ class Simulation:
             del self._restored  # consumed: a later run() continues in memory as usual
         else:
             run_id, next_frame, frames = uuid.uuid4().hex, self.time, 0
-            writer = OutputWriter(output, self, overwrite=overwrite, run_id=run_id) if output else None
+            writer = (OutputWriter(output, self, overwrite=overwrite, run_id=run_id)
+                      if output else None)
         ckpt = Checkpointer(checkpoint, self.case.run["checkpoint_interval"], run_id)
         if not restored:
             ckpt.discard_stale()

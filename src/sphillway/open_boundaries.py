@@ -308,6 +308,20 @@ class OpenBoundaries:
         self.n_initial = int(np.count_nonzero(pa.kind == FLUID))
         self._dynamic_walls = bool(np.any(pa.kind == WALL))
 
+    #: what changes during a run (checkpoints store and restore it)
+    _STATE = ("n_in", "n_out", "n_out_inlet", "n_initial", "h_out", "u_mean_out", "u_out",
+              "lane_front")
+
+    def get_state(self) -> dict:
+        """The run-time state: counts, outlet state and the lane fronts (checkpoints)."""
+        return {name: getattr(self, name) for name in self._STATE if hasattr(self, name)}
+
+    def set_state(self, state: dict) -> None:
+        for name, value in state.items():
+            old = getattr(self, name)
+            setattr(self, name, np.array(value, dtype=np.float64) if isinstance(old, np.ndarray)
+                    else type(old)(value))
+
     # -- helpers -----------------------------------------------------------------------------
     def _hydrostatic(self, z, level=None):
         """Hydrostatic density and pressure at ``z`` below the surface elevation ``level``

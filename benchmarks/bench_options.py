@@ -50,6 +50,7 @@ def time_variant(physics, dx, steps, lattice="cartesian"):
     t0 = time.perf_counter()
     sim.step()
     sim.step()
+    sim.apply_density_filter()  # compiles the Shepard / MLS pass (no-op for the others)
     compile_s = time.perf_counter() - t0
     for _ in range(3):
         sim.step()

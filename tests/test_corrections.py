@@ -19,6 +19,7 @@ from sphillway.equations import (
 )
 from sphillway.geometry import Layout
 from sphillway.neighbours import build_cell_list
+from sphillway.scheme import GRADIENT_SINGULAR_TOL
 
 DX = 0.01
 H = 1.3 * DX
@@ -103,9 +104,14 @@ def test_force_loop_gradient_correction_matrix_makes_linear_gradients_exact():
     m = np.stack([[f["m_xx"], f["m_xz"]], [f["m_zx"], f["m_zz"]]])
     l_ = np.stack([[pa.c_xx, pa.c_xz], [pa.c_zx, pa.c_zz]])
     prod = np.einsum("ijn,jkn->ikn", l_, m)
-    assert np.abs(prod - np.eye(2)[:, :, None]).max() < 1e-10
-    # the free surface really is truncated: det M well below the bulk value 1 there
     det = f["m_xx"] * f["m_zz"] - f["m_xz"] * f["m_zx"]
+    ok = np.abs(det) > GRADIENT_SINGULAR_TOL
+    assert ok.mean() > 0.95
+    assert np.abs(prod - np.eye(2)[:, :, None])[:, :, ok].max() < 1e-10
+    # near-singular moments fall back to the plain gradient
+    assert np.array_equal(l_[:, :, ~ok], np.broadcast_to(np.eye(2)[:, :, None],
+                                                         (2, 2, int((~ok).sum()))))
+    # the free surface really is truncated: det M well below the bulk value 1 there
     assert det.min() < 0.4 and det.max() > 0.9
 
 

@@ -32,7 +32,7 @@ import numpy as np
 from numba import njit, prange
 
 from .equations import tait_pressure
-from .kernels import get_kernel
+from .kernels import kernel_id, kernel_w
 from .neighbours import build_cell_list, neighbour_cell_rows
 
 __all__ = ["WallParticles", "rogers_dalrymple_force", "repulsive_wall_acceleration",
@@ -219,7 +219,7 @@ def make_mdbc_density(kernel: str):
     is near singular the Shepard value ``Σ m_b W / Σ V_b W`` is used; a ghost node with no fluid
     around it gives ``ρ0``.  Only fluid particles (``kind != 1``) are neighbours.
     """
-    kernel_w = get_kernel(kernel).w
+    kid = kernel_id(kernel)
     tol = MDBC_SINGULAR_TOL
 
     @njit(cache=True, parallel=True, fastmath=True)
@@ -257,7 +257,7 @@ def make_mdbc_density(kernel: str):
                     r2 = dx * dx + dz * dz
                     if r2 >= support2:
                         continue
-                    w_gb = kernel_w(math.sqrt(r2), h)
+                    w_gb = kernel_w(kid, math.sqrt(r2), h)
                     mw = mass[b] * w_gb
                     vw = mw / rho[b]
                     sx = dx * inv_h

@@ -27,7 +27,7 @@ import numpy as np
 from numba import njit, prange
 
 from .equations import invert_2x2
-from .kernels import get_kernel
+from .kernels import kernel_id, kernel_w, kernel_wf
 from .neighbours import neighbour_cell_rows
 
 __all__ = ["DENSITY_FILTERS", "FILTER_PASSES", "LOOP_DENSITY_TERMS", "MLS_SINGULAR_TOL",
@@ -87,7 +87,7 @@ def make_density_filter(kernel: str, method: str):
     """
     if method not in FILTER_PASSES:
         raise ValueError(f"density filter pass {method!r}; allowed: {', '.join(FILTER_PASSES)}")
-    kernel_w = get_kernel(kernel).w
+    kid = kernel_id(kernel)
     use_mls = method == "mls"
     tol = MLS_SINGULAR_TOL
 
@@ -97,7 +97,7 @@ def make_density_filter(kernel: str, method: str):
         n = x.shape[0]
         support2 = 4.0 * h * h
         inv_h = 1.0 / h
-        w_self = kernel_w(0.0, h)
+        w_self = kernel_w(kid, 0.0, h)
         for a in prange(n):
             xa = x[a]
             za = z[a]
@@ -123,7 +123,7 @@ def make_density_filter(kernel: str, method: str):
                     r2 = dx * dx + dz * dz
                     if r2 >= support2 or b == a:
                         continue
-                    w_ab = kernel_w(math.sqrt(r2), h)
+                    w_ab = kernel_w(kid, math.sqrt(r2), h)
                     mw = mass[b] * w_ab
                     vw = mw / rho[b]
                     sum_mw += mw
@@ -160,7 +160,7 @@ def make_density_filter(kernel: str, method: str):
 
 @lru_cache(maxsize=None)
 def _make_gradient(kernel: str):
-    kernel_wf = get_kernel(kernel).wf
+    kid = kernel_id(kernel)
 
     @njit(cache=True, parallel=True)
     def gradient(x, z, f, vol, order, cell_start, cell_of, ncx, ncz, h, corrected, tol,
@@ -184,7 +184,7 @@ def _make_gradient(kernel: str):
                     r2 = dx * dx + dz * dz
                     if r2 >= support2 or b == a:
                         continue
-                    _, f_ab = kernel_wf(math.sqrt(r2), h)
+                    _, f_ab = kernel_wf(kid, math.sqrt(r2), h)
                     gx = f_ab * dx
                     gz = f_ab * dz
                     m_xx -= vol[b] * gx * dx

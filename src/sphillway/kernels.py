@@ -24,7 +24,8 @@ from typing import Callable, NamedTuple
 
 from numba import njit
 
-__all__ = ["Kernel", "KERNELS", "get_kernel", "SUPPORT_RADIUS"]
+__all__ = ["Kernel", "KERNELS", "get_kernel", "SUPPORT_RADIUS", "KERNEL_IDS", "kernel_id", "kernel_wf",
+           "kernel_w"]
 
 #: Support radius in units of ``h`` (all kernels).
 SUPPORT_RADIUS = 2.0
@@ -174,3 +175,35 @@ def get_kernel(name: str) -> Kernel:
         raise ValueError(
             f"physics.kernel = {name!r} is not a kernel; allowed: {', '.join(KERNELS)}"
         ) from None
+
+
+#: Integer code of each kernel for :func:`kernel_wf` / :func:`kernel_w`.  The solver factories
+#: capture this code (a plain int) in their closures instead of the kernel functions, because
+#: Numba's on-disk cache keys a closure by its captured values: an int gives the same key in
+#: every process, a captured dispatcher does not (the loop was recompiled in each new process).
+KERNEL_IDS = {"cubic_spline": 0, "wendland": 1, "quadratic": 2, "gaussian": 3}
+
+
+@njit(inline="always", cache=True)
+def kernel_wf(kernel_id, r, h):
+    """``(W, F)`` of the kernel with code ``kernel_id`` (:data:`KERNEL_IDS`); with a constant
+    code the compiler keeps only that kernel's branch."""
+    if kernel_id == 0:
+        return cubic_spline_wf(r, h)
+    if kernel_id == 1:
+        return wendland_wf(r, h)
+    if kernel_id == 2:
+        return quadratic_wf(r, h)
+    return gaussian_wf(r, h)
+
+
+@njit(inline="always", cache=True)
+def kernel_w(kernel_id, r, h):
+    """``W`` of the kernel with code ``kernel_id`` (:data:`KERNEL_IDS`)."""
+    return kernel_wf(kernel_id, r, h)[0]
+
+
+def kernel_id(name: str) -> int:
+    """The :data:`KERNEL_IDS` code of kernel ``name`` (checked like :func:`get_kernel`)."""
+    get_kernel(name)
+    return KERNEL_IDS[name]

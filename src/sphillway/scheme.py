@@ -41,7 +41,7 @@ from .equations import (
     viscous_time_step_factor,
     xsph_velocity,
 )
-from .kernels import get_kernel
+from .kernels import kernel_id, kernel_w, kernel_wf
 from .neighbours import neighbour_cell_rows
 
 __all__ = ["VISCOSITY_MODELS", "DENSITY_TERMS", "KERNEL_CORRECTIONS", "GRADIENT_SINGULAR_TOL",
@@ -64,7 +64,7 @@ KERNEL_CORRECTIONS = ("none", "kernel", "gradient")
 #: dimensionless: 1 in the bulk, about 1/4 at a flat free surface and 1/16 in a corner; a
 #: splash particle with one or two neighbours has ``det M_a`` near 0 and an inverse that
 #: would blow its forces up.
-GRADIENT_SINGULAR_TOL = 0.1
+GRADIENT_SINGULAR_TOL = 0.01
 
 _FLUID = 0
 _WALL = 1
@@ -84,7 +84,7 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
                  delta, gravity, u_lag, w_lag, rho_lag, p_lag,               # dissipation
                  drho, ax, az, xu, xw, cv, txx_new, txz_new, tzz_new,       # outputs
                  m_xx, m_xz, m_zx, m_zz,
-                 p_rho2, vol)                                               # scratch
+                 p_rho2, vol, imp)                                          # scratch
 
     ``u_lag, w_lag, rho_lag, p_lag`` is the state the *dissipative* parts of the δ-SPH and
     Riemann terms act on: the current one, except with the Verlet integrator, which passes the
@@ -132,9 +132,7 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
     use_fourtakas = density_term == "delta_fourtakas"
     use_shepard_kc = kernel_correction == "kernel"
     use_gradient_kc = kernel_correction == "gradient"
-    k = get_kernel(kernel)
-    kernel_wf = k.wf
-    kernel_w = k.w
+    kid = kernel_id(kernel)
 
     @njit(parallel=True, cache=True, fastmath=True)
     def interact(x, z, u, w, rho, p, mass, kind, txx, txz, tzz,
@@ -144,16 +142,18 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
                  delta, gravity, u_lag, w_lag, rho_lag, p_lag,
                  drho, ax, az, xu, xw, cv, txx_new, txz_new, tzz_new,
                  m_xx, m_xz, m_zx, m_zz,
-                 p_rho2, vol):
+                 p_rho2, vol, imp):
         n = x.shape[0]
         support2 = 4.0 * h * h
         eta2 = 0.01 * h * h
         delta_h_c0 = delta * h * c0
-        w_self = kernel_w(0.0, h)
+        w_self = kernel_w(kid, 0.0, h)
         # per-particle factors, computed once instead of once per pair
         for a in prange(n):
             p_rho2[a] = p[a] / (rho[a] * rho[a])
             vol[a] = mass[a] / rho[a]
+            if use_riemann:
+                imp[a] = rho[a] * sound_speed(rho[a], rho0, c0)  # acoustic impedance ρc
         for a in prange(n):
             xa = x[a]
             za = z[a]
@@ -164,7 +164,11 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
             fluid_a = kind[a] != _WALL
             p_rho2_a = p_rho2[a]
             c_a = sound_speed(rho_a, rho0, c0)
-            z_imp_a = rho_a * c_a
+            z_imp_a = imp[a] if use_riemann else 0.0
+            ul_a = u_lag[a]
+            wl_a = w_lag[a]
+            pl_a = p_lag[a]
+            rl_a = rho_lag[a]
             txx_a = txx[a]
             txz_a = txz[a]
             tzz_a = tzz[a]
@@ -202,7 +206,7 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
                     if not (fluid_a or fluid_b):
                         continue  # two fixed wall particles: nothing to exchange
                     r = math.sqrt(r2)
-                    w_ab, f_ab = kernel_wf(r, h)
+                    w_ab, f_ab = kernel_wf(kid, r, h)
                     gx = f_ab * dx
                     gz = f_ab * dz
                     v_b = vol[b]
@@ -238,14 +242,14 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
                         ez = -dz * inv_r
                         un_a = ua * ex + wa * ez
                         un_b = u[b] * ex + w[b] * ez
-                        z_imp_b = rho[b] * sound_speed(rho[b], rho0, c0)
+                        z_imp_b = imp[b]
                         # means from the current state, jumps from the lagged one
                         u_star, p_star = riemann_star_state(un_a, un_b, p_a, p[b],
                                                             z_imp_a, z_imp_b)
-                        ln_a = u_lag[a] * ex + w_lag[a] * ez
+                        ln_a = ul_a * ex + wl_a * ez
                         ln_b = u_lag[b] * ex + w_lag[b] * ez
                         inv_z = 1.0 / (z_imp_a + z_imp_b)
-                        u_star += ((p_lag[a] - p_lag[b]) - (p_a - p[b])) * inv_z
+                        u_star += ((pl_a - p_lag[b]) - (p_a - p[b])) * inv_z
                         p_star += z_imp_a * z_imp_b * ((ln_a - ln_b) - (un_a - un_b)) * inv_z
                         # u_a - u*: only the part along e meets ∇W (which is along e)
                         dn = un_a - u_star
@@ -253,7 +257,7 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
                     else:
                         d_rho += continuity(m_b, du, dw, gx, gz)
                     if use_delta:
-                        drho_ab = rho_lag[a] - rho_lag[b]
+                        drho_ab = rl_a - rho_lag[b]
                         if use_fourtakas:
                             if fluid_a and fluid_b:
                                 drho_ab -= hydrostatic_density_difference(rho0, gravity, c0,

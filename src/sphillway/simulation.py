@@ -179,7 +179,8 @@ class Simulation:
         if not self.forces or self.forces["ax"].shape[0] != n:
             self.forces = {name: np.zeros(n) for name in
                            ("drho", "ax", "az", "xu", "xw", "cv", "txx", "txz", "tzz",
-                            "m_xx", "m_xz", "m_zx", "m_zz", "p_rho2", "vol", "p_old")}
+                            "m_xx", "m_xz", "m_zx", "m_zz", "p_rho2", "vol", "imp",
+                            "p_old")}
         return self.forces
 
     # -- one force evaluation --------------------------------------------------------------------
@@ -220,7 +221,7 @@ class Simulation:
                        k.delta, k.gravity, *self._lagged_state(),
                        f["drho"], f["ax"], f["az"], f["xu"], f["xw"], f["cv"],
                        f["txx"], f["txz"], f["tzz"], f["m_xx"], f["m_xz"], f["m_zx"],
-                       f["m_zz"], f["p_rho2"], f["vol"])
+                       f["m_zz"], f["p_rho2"], f["vol"], f["imp"])
 
     def _lagged_state(self):
         """``(u, w, ρ, P)`` the dissipative terms act on: level ``n-1`` for Verlet (see

@@ -18,7 +18,7 @@ from sphillway.equations import (
     riemann_star_state,
 )
 from sphillway.geometry import Layout
-from sphillway.neighbours import build_cell_list
+from sphillway.neighbours import build_cell_list, cell_size
 from sphillway.scheme import GRADIENT_SINGULAR_TOL
 
 DX = 0.01
@@ -38,7 +38,7 @@ def block(nx=24, nz=16, jitter=0.0, seed=0):
 
 
 def run_filter(method, x, z, rho, mass):
-    cl = build_cell_list(x, z, 2 * H)
+    cl = build_cell_list(x, z, cell_size(H))
     out = np.empty_like(x)
     make_density_filter("cubic_spline", method)(
         x, z, rho, mass, np.zeros(x.size, np.int8), cl.order, cl.cell_start, cl.cell_of,

@@ -33,7 +33,7 @@ from numba import njit, prange
 
 from .equations import tait_pressure
 from .kernels import kernel_id, kernel_w
-from .neighbours import build_cell_list, neighbour_cell_rows
+from .neighbours import CELL_REACH, build_cell_list, neighbour_cell_rows
 
 __all__ = ["WallParticles", "rogers_dalrymple_force", "repulsive_wall_acceleration",
            "count_leaks", "WALL_MODELS", "mdbc_ghost_nodes", "make_mdbc_density",
@@ -111,8 +111,9 @@ def repulsive_wall_acceleration(x, z, u, w, rho, kind, wx, wz, wnx, wnz, wdb,
             continue
         ix = int(math.floor((x[a] - x0) * inv))
         iz = int(math.floor((z[a] - z0) * inv))
-        if ix < -1 or iz < -1 or ix > ncx or iz > ncz:
-            continue  # farther than one cell from every wall particle
+        if (ix < -CELL_REACH or iz < -CELL_REACH or ix >= ncx + CELL_REACH
+                or iz >= ncz + CELL_REACH):
+            continue  # farther than the cell reach from every wall particle
         ix = min(max(ix, 0), ncx - 1)
         iz = min(max(iz, 0), ncz - 1)
         t = rho[a] / rho0
@@ -148,7 +149,8 @@ def _behind_wall(x, z, kind, wx, wz, wnx, wnz, order, cell_start, ncx, ncz, x0, 
             continue
         ix = int(math.floor((x[a] - x0) * inv))
         iz = int(math.floor((z[a] - z0) * inv))
-        if ix < -1 or iz < -1 or ix > ncx or iz > ncz:
+        if (ix < -CELL_REACH or iz < -CELL_REACH or ix >= ncx + CELL_REACH
+                or iz >= ncz + CELL_REACH):
             continue
         ix = min(max(ix, 0), ncx - 1)
         iz = min(max(iz, 0), ncz - 1)

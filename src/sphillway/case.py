@@ -157,6 +157,10 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "output_interval": Key(0.02, float, **_POS, doc="time between saved frames (s)"),
         "threads": Key(0, int, lo=0, doc="Numba threads; 0 = all cores"),
         "resort_interval": Key(20, int, lo=1, doc="steps between cell re-sorts of the arrays"),
+        "neighbour_loop": Key("pairs", str, choices=("pairs", "gather"),
+                              doc="force loop visiting each pair once (pairs, faster) or each "
+                                  "particle gathering all its neighbours (gather); the same "
+                                  "physics to round-off"),
         "max_steps": Key(0, int, lo=0, doc="stop after this many steps; 0 = no limit"),
         "checkpoint_interval": Key(600.0, float, **_POS,
                                    doc="wall-clock seconds between checkpoints (OUT.ckpt.h5)"),

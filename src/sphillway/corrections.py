@@ -213,11 +213,11 @@ def sph_gradient(x, z, f, vol, h, kernel="cubic_spline", corrected=True, tol=Non
     truncated support (free surface, corners); otherwise ``L_a = I``.  ``vol`` are the particle
     volumes ``m/ρ`` (m² per m of span).  Returns ``(df/dx, df/dz)``.
     """
-    from .neighbours import build_cell_list
+    from .neighbours import build_cell_list, cell_size
     from .scheme import GRADIENT_SINGULAR_TOL
 
     x, z, f, vol = (np.ascontiguousarray(a, dtype=np.float64) for a in (x, z, f, vol))
-    cl = build_cell_list(x, z, 2.0 * h)
+    cl = build_cell_list(x, z, cell_size(h))
     gfx = np.empty_like(x)
     gfz = np.empty_like(x)
     _make_gradient(kernel)(x, z, f, vol, cl.order, cl.cell_start, cl.cell_of, cl.ncx, cl.ncz,

@@ -1,10 +1,10 @@
-"""Neighbour search: a cell list with square cells of side ``2h`` (the kernel support).
+"""Neighbour search: a cell list with square cells of side ``2h / CELL_REACH`` (h by default).
 
 Every step the particles are binned by a counting sort (O(N)): ``order`` lists particle indices
 cell by cell and ``cell_start[c]:cell_start[c+1]`` is the slice of ``order`` holding cell ``c``,
 with cells numbered row by row (``c = iz * ncx + ix``).  The interaction loops *gather*: each
-particle visits the 3 x 3 block of cells around its own, i.e. three contiguous runs of
-``order`` (one per cell row).  Each particle writes only its own results, so the loops need no
+particle visits the block of ``2 CELL_REACH + 1`` cells square around its own (5 x 5 cells of
+side h by default), i.e. one contiguous run of ``order`` per cell row.  Each particle writes only its own results, so the loops need no
 atomics and give identical results for any thread count.
 
 Every ``resort_interval`` steps the solver permutes the particle arrays into cell order, so that
@@ -18,7 +18,18 @@ import math
 import numpy as np
 from numba import njit, prange
 
-__all__ = ["CellList", "build_cell_list", "neighbour_pairs"]
+__all__ = ["CellList", "build_cell_list", "neighbour_pairs", "CELL_REACH", "cell_size"]
+
+#: Cells visited on each side of a particle's own cell.  The cells have side
+#: ``support / CELL_REACH``: with 2 (cells of side h, a 5 x 5 block) a particle checks about
+#: 42 candidates for its ~21 neighbours at h = 1.3 dx, against 61 with cells of side 2h
+#: (3 x 3).
+CELL_REACH = 2
+
+
+def cell_size(h: float) -> float:
+    """Side of the cells (m) for smoothing length ``h``: the support ``2h`` / :data:`CELL_REACH`."""
+    return 2.0 * h / CELL_REACH
 
 
 class CellList:
@@ -93,11 +104,13 @@ def build_cell_list(x: np.ndarray, z: np.ndarray, cell_size: float, bounds=None)
 
 @njit(inline="always")
 def neighbour_cell_rows(c, ncx, ncz):
-    """The (up to) three runs of cells around cell ``c``: returns ``iz_lo, iz_hi, ix_lo, ix_hi``
-    so that rows ``iz_lo..iz_hi`` and columns ``ix_lo..ix_hi`` are visited."""
+    """The block of cells around cell ``c`` (:data:`CELL_REACH` on each side): returns
+    ``iz_lo, iz_hi, ix_lo, ix_hi`` so that rows ``iz_lo..iz_hi`` and columns ``ix_lo..ix_hi``
+    are visited, one contiguous run of ``order`` per row."""
     iz = c // ncx
     ix = c - iz * ncx
-    return max(iz - 1, 0), min(iz + 1, ncz - 1), max(ix - 1, 0), min(ix + 1, ncx - 1)
+    return (max(iz - CELL_REACH, 0), min(iz + CELL_REACH, ncz - 1),
+            max(ix - CELL_REACH, 0), min(ix + CELL_REACH, ncx - 1))
 
 
 @njit(cache=True, parallel=True)
@@ -145,7 +158,7 @@ def neighbour_pairs(x: np.ndarray, z: np.ndarray, radius: float) -> np.ndarray:
     """
     x = np.ascontiguousarray(x, dtype=np.float64)
     z = np.ascontiguousarray(z, dtype=np.float64)
-    cl = build_cell_list(x, z, radius)
+    cl = build_cell_list(x, z, radius / CELL_REACH)
     r2 = radius * radius
     counts = _count_pairs(x, z, cl.order, cl.cell_start, cl.cell_of, cl.ncx, cl.ncz, r2)
     offsets = np.zeros(x.shape[0], dtype=np.int64)

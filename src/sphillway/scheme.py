@@ -42,7 +42,7 @@ from .equations import (
     xsph_velocity,
 )
 from .kernels import kernel_id, kernel_w, kernel_wf
-from .neighbours import neighbour_cell_rows
+from .neighbours import CELL_REACH, neighbour_cell_rows
 
 __all__ = ["VISCOSITY_MODELS", "DENSITY_TERMS", "KERNEL_CORRECTIONS", "GRADIENT_SINGULAR_TOL",
            "make_interaction", "time_step"]
@@ -344,3 +344,323 @@ def time_step(ax, az, rho, cv, kind, h, c0, rho0, cfl):
                 dt_f[a] = math.sqrt(h / fa)
             dt_cv[a] = h / (sound_speed(rho[a], rho0, c0) + cv[a])
     return cfl * min(dt_f.min(), dt_cv.min())
+
+
+#: rows of the per-chunk accumulators of :func:`make_pair_interaction`
+_ACC = ("drho", "ax", "az", "xu", "xw", "cv", "dudx", "dudz", "dwdx", "dwdz",
+        "m_xx", "m_xz", "m_zx", "m_zz")
+N_ACCUMULATORS = len(_ACC)
+
+
+@lru_cache(maxsize=None)
+def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none",
+                          kernel_correction: str = "none"):
+    """The loop of :func:`make_interaction`, visiting each pair once.
+
+    Same physics and the same signature, plus two trailing arguments ``acc, nchunks``: ``acc``
+    is a scratch array of shape ``(N_ACCUMULATORS, nchunks, n)``.  The cell-ordered particles
+    are cut into ``nchunks`` contiguous chunks (one per thread); a particle visits only the
+    half of its stencil that follows it (the rest of its own cell, the next cells of its row,
+    the rows above), so each pair is met once, its shared factors (distance, kernel, the
+    symmetric pressure, viscosity and XSPH factors) are computed once, and the contributions to
+    both particles go to the accumulators of the chunk that met the pair.  A final pass sums
+    the chunks in a fixed order, so the results are identical run to run for a given
+    ``nchunks``; they equal the gather loop's to round-off (tested).
+    """
+    if viscosity not in VISCOSITY_MODELS:
+        raise ValueError(
+            f"physics.viscosity = {viscosity!r}; allowed: {', '.join(VISCOSITY_MODELS)}"
+        )
+    if density_term not in DENSITY_TERMS:
+        raise ValueError(
+            f"density term {density_term!r}; allowed: {', '.join(DENSITY_TERMS)}")
+    if kernel_correction not in KERNEL_CORRECTIONS:
+        raise ValueError(f"physics.kernel_correction = {kernel_correction!r}; "
+                         f"allowed: {', '.join(KERNEL_CORRECTIONS)}")
+    use_laminar, use_sps, use_artificial = VISCOSITY_MODELS[viscosity]
+    use_riemann = density_term == "riemann"
+    use_delta = density_term in ("delta", "delta_fourtakas")
+    use_fourtakas = density_term == "delta_fourtakas"
+    use_shepard_kc = kernel_correction == "kernel"
+    use_gradient_kc = kernel_correction == "gradient"
+    kid = kernel_id(kernel)
+    reach = CELL_REACH
+
+    @njit(parallel=True, cache=True, fastmath=True)
+    def interact_pairs(x, z, u, w, rho, p, mass, kind, txx, txz, tzz,
+                       c_xx, c_xz, c_zx, c_zz,
+                       order, cell_start, cell_of, ncx, ncz,
+                       h, c0, rho0, nu0, alpha, dl, cs, ci, gx_body, gz_body,
+                       delta, gravity, u_lag, w_lag, rho_lag, p_lag,
+                       drho, ax, az, xu, xw, cv, txx_new, txz_new, tzz_new,
+                       m_xx, m_xz, m_zx, m_zz,
+                       p_rho2, vol, imp, acc, nchunks):
+        n = x.shape[0]
+        support2 = 4.0 * h * h
+        eta2 = 0.01 * h * h
+        delta_h_c0 = delta * h * c0
+        w_self = kernel_w(kid, 0.0, h)
+        for a in prange(n):
+            p_rho2[a] = p[a] / (rho[a] * rho[a])
+            vol[a] = mass[a] / rho[a]
+            if use_riemann:
+                imp[a] = rho[a] * sound_speed(rho[a], rho0, c0)
+            for f in range(acc.shape[0]):
+                for c in range(nchunks):
+                    acc[f, c, a] = 0.0
+        for c in prange(nchunks):
+            k_lo = (c * n) // nchunks
+            k_hi = ((c + 1) * n) // nchunks
+            for k in range(k_lo, k_hi):
+                a = order[k]
+                ca = cell_of[a]
+                iza = ca // ncx
+                ixa = ca - iza * ncx
+                fluid_a = kind[a] != _WALL
+                xa = x[a]
+                za = z[a]
+                ua = u[a]
+                wa = w[a]
+                rho_a = rho[a]
+                m_a = mass[a]
+                v_a = vol[a]
+                # a's sums stay in registers; b's go to this chunk's accumulators
+                a_drho = 0.0
+                a_ax = 0.0
+                a_az = 0.0
+                a_xu = 0.0
+                a_xw = 0.0
+                a_cv = 0.0
+                a_dudx = 0.0
+                a_dudz = 0.0
+                a_dwdx = 0.0
+                a_dwdz = 0.0
+                a_sxx = 0.0
+                a_sxz = 0.0
+                a_szx = 0.0
+                a_szz = 0.0
+                # the half stencil: rest of own cell, next cells of the row, rows above
+                for iz in range(iza, min(iza + reach, ncz - 1) + 1):
+                    row = iz * ncx
+                    if iz == iza:
+                        kk_lo = k + 1
+                        kk_hi = cell_start[row + min(ixa + reach, ncx - 1) + 1]
+                    else:
+                        kk_lo = cell_start[row + max(ixa - reach, 0)]
+                        kk_hi = cell_start[row + min(ixa + reach, ncx - 1) + 1]
+                    for kk in range(kk_lo, kk_hi):
+                        b = order[kk]
+                        dx = xa - x[b]
+                        dz = za - z[b]
+                        r2 = dx * dx + dz * dz
+                        if r2 >= support2:
+                            continue
+                        fluid_b = kind[b] != _WALL
+                        if not (fluid_a or fluid_b):
+                            continue
+                        r = math.sqrt(r2)
+                        w_ab, f_ab = kernel_wf(kid, r, h)
+                        gx = f_ab * dx  # ∇_a W_ab; ∇_b W_ba = -(gx, gz)
+                        gz = f_ab * dz
+                        m_b = mass[b]
+                        v_b = vol[b]
+                        rho_b = rho[b]
+                        if use_shepard_kc:
+                            a_sxx += v_b * w_ab
+                            acc[10, c, b] += v_a * w_ab
+                            scale = 0.5 * (c_xx[a] + c_xx[b])
+                            gx *= scale
+                            gz *= scale
+                        # ga: a's gradient, gb: b's gradient with a's orientation (+∇_a W),
+                        # mg: the symmetric gradient of the momentum terms
+                        gax = gx
+                        gaz = gz
+                        gbx = gx
+                        gbz = gz
+                        mgx = gx
+                        mgz = gz
+                        if use_gradient_kc:
+                            t_xx = gx * dx
+                            t_xz = gx * dz
+                            t_zx = gz * dx
+                            t_zz = gz * dz
+                            a_sxx -= v_b * t_xx
+                            a_sxz -= v_b * t_xz
+                            a_szx -= v_b * t_zx
+                            a_szz -= v_b * t_zz
+                            acc[10, c, b] -= v_a * t_xx
+                            acc[11, c, b] -= v_a * t_xz
+                            acc[12, c, b] -= v_a * t_zx
+                            acc[13, c, b] -= v_a * t_zz
+                            gax = c_xx[a] * gx + c_xz[a] * gz
+                            gaz = c_zx[a] * gx + c_zz[a] * gz
+                            gbx = c_xx[b] * gx + c_xz[b] * gz
+                            gbz = c_zx[b] * gx + c_zz[b] * gz
+                            mgx = 0.5 * (gax + gbx)
+                            mgz = 0.5 * (gaz + gbz)
+                        du = ua - u[b]
+                        dw = wa - w[b]
+                        udotr = du * dx + dw * dz
+                        inv_r2eta = 1.0 / (r2 + eta2)
+                        if use_riemann:
+                            inv_r = 1.0 / r
+                            ex = -dx * inv_r
+                            ez = -dz * inv_r
+                            un_a = ua * ex + wa * ez
+                            un_b = u[b] * ex + w[b] * ez
+                            z_a = imp[a]
+                            z_b = imp[b]
+                            u_star, p_star = riemann_star_state(un_a, un_b, p[a], p[b], z_a, z_b)
+                            ln_a = u_lag[a] * ex + w_lag[a] * ez
+                            ln_b = u_lag[b] * ex + w_lag[b] * ez
+                            inv_z = 1.0 / (z_a + z_b)
+                            u_star += ((p_lag[a] - p_lag[b]) - (p[a] - p[b])) * inv_z
+                            p_star += z_a * z_b * ((ln_a - ln_b) - (un_a - un_b)) * inv_z
+                            a_drho += riemann_continuity(v_b, rho_a, (un_a - u_star) * ex,
+                                                               (un_a - u_star) * ez, gax, gaz)
+                            acc[0, c, b] += riemann_continuity(v_a, rho_b, (u_star - un_b) * ex,
+                                                               (u_star - un_b) * ez, gbx, gbz)
+                        else:
+                            a_drho += continuity(m_b, du, dw, gax, gaz)
+                            acc[0, c, b] += continuity(m_a, du, dw, gbx, gbz)
+                        if use_delta:
+                            drho_ab = rho_lag[a] - rho_lag[b]
+                            if use_fourtakas:
+                                if fluid_a and fluid_b:
+                                    drho_ab -= hydrostatic_density_difference(rho0, gravity,
+                                                                              c0, dz)
+                                    d = delta_sph_diffusion(delta_h_c0, 1.0, drho_ab, f_ab, r2,
+                                                            inv_r2eta)
+                                    a_drho += v_b * d
+                                    acc[0, c, b] -= v_a * d
+                            else:
+                                d = delta_sph_diffusion(delta_h_c0, 1.0, drho_ab, f_ab, r2,
+                                                        inv_r2eta)
+                                a_drho += v_b * d
+                                acc[0, c, b] -= v_a * d
+                        cvf = viscous_time_step_factor(h, udotr, inv_r2eta)
+                        a_cv = max(a_cv, cvf)
+                        acc[5, c, b] = max(acc[5, c, b], cvf)
+                        inv_rho_sum = 1.0 / (rho_a + rho_b)
+                        # shared momentum factors (per unit neighbour mass)
+                        if use_riemann:
+                            fp = riemann_pressure_gradient(1.0, p_star, rho_a, rho_b)
+                        else:
+                            fp = pressure_gradient(1.0, p_rho2[a], p_rho2[b])
+                        if use_artificial:
+                            fp += artificial_viscosity(1.0, alpha, h,
+                                                       sound_speed(rho_a, rho0, c0),
+                                                       sound_speed(rho_b, rho0, c0),
+                                                       inv_rho_sum, udotr, inv_r2eta)
+                        fx = fp * mgx
+                        fz = fp * mgz
+                        if use_laminar:
+                            fl = laminar_viscosity(1.0, nu0, inv_rho_sum, f_ab, r2, inv_r2eta)
+                            fx += fl * du
+                            fz += fl * dw
+                        if use_sps:
+                            sxx = txx[a] + txx[b]
+                            sxz = txz[a] + txz[b]
+                            szz = tzz[a] + tzz[b]
+                            fx += sxx * mgx + sxz * mgz
+                            fz += sxz * mgx + szz * mgz
+                            a_dudx -= v_b * du * gax
+                            a_dudz -= v_b * du * gaz
+                            a_dwdx -= v_b * dw * gax
+                            a_dwdz -= v_b * dw * gaz
+                            acc[6, c, b] -= v_a * du * gbx
+                            acc[7, c, b] -= v_a * du * gbz
+                            acc[8, c, b] -= v_a * dw * gbx
+                            acc[9, c, b] -= v_a * dw * gbz
+                        if fluid_a:
+                            a_ax += m_b * fx
+                            a_az += m_b * fz
+                        if fluid_b:
+                            acc[1, c, b] -= m_a * fx
+                            acc[2, c, b] -= m_a * fz
+                        if fluid_a and fluid_b:
+                            xf_u, xf_w = xsph_velocity(1.0, inv_rho_sum, du, dw, w_ab)
+                            a_xu += m_b * xf_u
+                            a_xw += m_b * xf_w
+                            acc[3, c, b] -= m_a * xf_u
+                            acc[4, c, b] -= m_a * xf_w
+                acc[0, c, a] += a_drho
+                acc[1, c, a] += a_ax
+                acc[2, c, a] += a_az
+                acc[3, c, a] += a_xu
+                acc[4, c, a] += a_xw
+                if use_sps:
+                    acc[6, c, a] += a_dudx
+                    acc[7, c, a] += a_dudz
+                    acc[8, c, a] += a_dwdx
+                    acc[9, c, a] += a_dwdz
+                if use_shepard_kc or use_gradient_kc:
+                    acc[10, c, a] += a_sxx
+                if use_gradient_kc:
+                    acc[11, c, a] += a_sxz
+                    acc[12, c, a] += a_szx
+                    acc[13, c, a] += a_szz
+                acc[5, c, a] = max(acc[5, c, a], a_cv)
+        # sum the chunks in a fixed order and finish each particle
+        for a in prange(n):
+            d_rho = 0.0
+            acc_x = 0.0
+            acc_z = 0.0
+            xs_u = 0.0
+            xs_w = 0.0
+            cv_a = 0.0
+            dudx = 0.0
+            dudz = 0.0
+            dwdx = 0.0
+            dwdz = 0.0
+            s_xx = vol[a] * w_self if use_shepard_kc else 0.0
+            s_xz = 0.0
+            s_zx = 0.0
+            s_zz = 0.0
+            for c in range(nchunks):
+                d_rho += acc[0, c, a]
+                acc_x += acc[1, c, a]
+                acc_z += acc[2, c, a]
+                xs_u += acc[3, c, a]
+                xs_w += acc[4, c, a]
+                cv_a = max(cv_a, acc[5, c, a])
+                if use_sps:
+                    dudx += acc[6, c, a]
+                    dudz += acc[7, c, a]
+                    dwdx += acc[8, c, a]
+                    dwdz += acc[9, c, a]
+                if use_shepard_kc or use_gradient_kc:
+                    s_xx += acc[10, c, a]
+                if use_gradient_kc:
+                    s_xz += acc[11, c, a]
+                    s_zx += acc[12, c, a]
+                    s_zz += acc[13, c, a]
+            drho[a] = d_rho
+            cv[a] = cv_a
+            if use_shepard_kc:
+                m_xx[a] = s_xx
+            if use_gradient_kc:
+                m_xx[a] = s_xx
+                m_xz[a] = s_xz
+                m_zx[a] = s_zx
+                m_zz[a] = s_zz
+            if kind[a] != _WALL:
+                ax[a] = acc_x + gx_body
+                az[a] = acc_z + gz_body
+                xu[a] = xs_u
+                xw[a] = xs_w
+                if use_sps:
+                    t1, t2, t3 = sps_stress(dudx, dudz, dwdx, dwdz, rho[a], dl, cs, ci)
+                    txx_new[a] = t1
+                    txz_new[a] = t2
+                    tzz_new[a] = t3
+            else:
+                ax[a] = 0.0
+                az[a] = 0.0
+                xu[a] = 0.0
+                xw[a] = 0.0
+                txx_new[a] = 0.0
+                txz_new[a] = 0.0
+                tzz_new[a] = 0.0
+
+    return interact_pairs

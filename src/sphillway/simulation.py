@@ -35,10 +35,11 @@ from .geometry import (Layout, build_layout, dynamic_wall_rows, mdbc_wall_rows, 
                        repulsive_wall)
 from .integrators import INTEGRATORS
 from .io import OutputWriter
-from .neighbours import build_cell_list
+from .neighbours import build_cell_list, cell_size
 from .open_boundaries import OpenBoundaries
 from .particles import FLUID, WALL, ParticleArrays
-from .scheme import GRADIENT_SINGULAR_TOL, make_interaction, time_step
+from .scheme import (GRADIENT_SINGULAR_TOL, N_ACCUMULATORS, make_interaction,
+                     make_pair_interaction, time_step)
 
 __all__ = ["Simulation", "SimulationError", "Constants"]
 
@@ -132,9 +133,9 @@ class Simulation:
             pa.ghost_x[wall], pa.ghost_z[wall] = mdbc_ghost_nodes(lay.walls, pa.x[wall],
                                                                   pa.z[wall])
             self._mdbc = make_mdbc_density(ph["kernel"])
-        self._marker_cells = build_cell_list(self.markers.x, self.markers.z, 2.0 * h,
+        self._marker_cells = build_cell_list(self.markers.x, self.markers.z, cell_size(h),
                                              _bounds(self.markers))
-        self._wall_cells = build_cell_list(self.walls.x, self.walls.z, 2.0 * h,
+        self._wall_cells = build_cell_list(self.walls.x, self.walls.z, cell_size(h),
                                            _bounds(self.walls))
         # inflow / outflow buffers (sphillway.open_boundaries): adds the buffer particles
         self.open_boundaries = (OpenBoundaries(self, lay.open_boundaries)
@@ -154,9 +155,11 @@ class Simulation:
             self._filter = make_density_filter(ph["kernel"], ph["density_filter"])
         self.integrator = INTEGRATORS[ph["integrator"]](ph["n_verlet"])
         self.integrator.prepare(pa)
-        self._interact = make_interaction(ph["kernel"], ph["viscosity"],
-                                          LOOP_DENSITY_TERMS[ph["density_filter"]],
-                                          self._kernel_correction)
+        self._pairwise = case.run["neighbour_loop"] == "pairs"
+        factory = make_pair_interaction if self._pairwise else make_interaction
+        self._interact = factory(ph["kernel"], ph["viscosity"],
+                                 LOOP_DENSITY_TERMS[ph["density_filter"]],
+                                 self._kernel_correction)
         self.forces: dict[str, np.ndarray] = {}
         self.time = 0.0
         self.step_count = 0
@@ -187,7 +190,7 @@ class Simulation:
     def evaluate(self):
         """Forces at the current state: fills ``self.forces`` (``drho, ax, az, xu, xw, cv``)."""
         pa, k = self.particles, self.constants
-        cl = build_cell_list(pa.x, pa.z, 2.0 * k.h)
+        cl = build_cell_list(pa.x, pa.z, cell_size(k.h))
         if self._mdbc is not None:
             self._mdbc(pa.x, pa.z, pa.rho, pa.p, pa.mass, pa.kind, pa.ghost_x, pa.ghost_z,
                        cl.order, cl.cell_start, cl.ncx, cl.ncz, cl.x0, cl.z0, cl.size,
@@ -214,6 +217,13 @@ class Simulation:
 
     def _interact_once(self, cl):
         pa, k, f = self.particles, self.constants, self._scratch()
+        extra = ()
+        if self._pairwise:
+            nchunks = numba.get_num_threads()
+            acc = f.get("acc")
+            if acc is None or acc.shape != (N_ACCUMULATORS, nchunks, pa.n):
+                acc = f["acc"] = np.zeros((N_ACCUMULATORS, nchunks, pa.n))
+            extra = (acc, nchunks)
         self._interact(pa.x, pa.z, pa.u, pa.w, pa.rho, pa.p, pa.mass, pa.kind,
                        pa.txx, pa.txz, pa.tzz, pa.c_xx, pa.c_xz, pa.c_zx, pa.c_zz,
                        cl.order, cl.cell_start, cl.cell_of, cl.ncx, cl.ncz,
@@ -221,7 +231,7 @@ class Simulation:
                        k.delta, k.gravity, *self._lagged_state(),
                        f["drho"], f["ax"], f["az"], f["xu"], f["xw"], f["cv"],
                        f["txx"], f["txz"], f["tzz"], f["m_xx"], f["m_xz"], f["m_zx"],
-                       f["m_zz"], f["p_rho2"], f["vol"], f["imp"])
+                       f["m_zz"], f["p_rho2"], f["vol"], f["imp"], *extra)
 
     def _lagged_state(self):
         """``(u, w, ρ, P)`` the dissipative terms act on: level ``n-1`` for Verlet (see
@@ -251,7 +261,7 @@ class Simulation:
         if self._filter is None:
             return
         pa, k = self.particles, self.constants
-        cl = build_cell_list(pa.x, pa.z, 2.0 * k.h)
+        cl = build_cell_list(pa.x, pa.z, cell_size(k.h))
         out = np.empty(pa.n)
         self._filter(pa.x, pa.z, pa.rho, pa.mass, pa.kind, cl.order, cl.cell_start,
                      cl.cell_of, cl.ncx, cl.ncz, k.h, out)
@@ -283,7 +293,7 @@ class Simulation:
         t0 = _time.perf_counter()
         if self.step_count % self.case.run["resort_interval"] == 0:
             pa = self.particles
-            pa.permute(build_cell_list(pa.x, pa.z, 2.0 * self.constants.h).order)
+            pa.permute(build_cell_list(pa.x, pa.z, cell_size(self.constants.h)).order)
         dt = self.integrator.step(self)
         if self.open_boundaries is not None:
             self.open_boundaries.apply(self)

@@ -15,13 +15,13 @@ KOSHIZUKA_OKA = [(1.153, 1.505), (1.537, 1.892), (1.935, 2.241), (2.323, 2.615),
                  (2.719, 3.003), (3.096, 3.624)]
 
 
-@pytest.fixture(scope="module")
-def front_history():
+def front(physics=None):
     case = sphillway.Case.from_dict({
         "case": {"kind": "dam_break"},
         "geometry": {"column_width": L, "column_height": 2 * L, "tank_length": 4 * L,
                      "tank_height": 3 * L},
         "particles": {"dx": L / 40},
+        "physics": physics or {},
         "run": {"t_end": 3.15 / math.sqrt(2 * G / L), "output_interval": 0.05},
     })
     sim = sphillway.Simulation(case)
@@ -30,6 +30,17 @@ def front_history():
         (s.time * math.sqrt(2 * G / L), s.particles.x[s.particles.kind == 0].max() / L)), 0.001)
     sim.run()
     return np.array(hist), sim
+
+
+@pytest.fixture(scope="module")
+def front_history():
+    return front()
+
+
+@pytest.fixture(scope="module")
+def study_scheme_front():
+    """The study's scheme: kernel correction + Riemann solver (SPEC §1)."""
+    return front({"kernel_correction": "kernel", "density_filter": "riemann"})
 
 
 def _errors(hist):
@@ -47,4 +58,11 @@ def test_dam_break_front_within_25_percent(front_history):
                    "with free-slip repulsive walls (issue 2 stays open; see docs/status.md)")
 def test_dam_break_front_within_10_percent(front_history):
     hist, _ = front_history
+    assert max(abs(e) for e in _errors(hist)) < 0.10
+
+
+def test_dam_break_front_within_10_percent_with_the_study_scheme(study_scheme_front):
+    """Kernel correction + Riemann solver (measured: -2 ... +5 %)."""
+    hist, sim = study_scheme_front
+    assert sim.leak_count() == 0
     assert max(abs(e) for e in _errors(hist)) < 0.10

@@ -34,3 +34,21 @@ def test_lattice_neighbour_count():
     pairs = neighbour_pairs(x, z, 2.6)
     centre = int(np.flatnonzero((x == 10) & (z == 10))[0])
     assert int(((pairs[:, 0] == centre) | (pairs[:, 1] == centre)).sum()) == 20
+
+
+def test_occupied_neighbourhood_matches_brute_force():
+    """A cell is marked exactly when some point lies within CELL_REACH cells of it."""
+    from sphillway.neighbours import CELL_REACH, build_cell_list, occupied_neighbourhood
+
+    rng = np.random.default_rng(3)
+    x = rng.uniform(0.0, 1.0, 15)
+    z = rng.uniform(0.0, 0.6, 15)
+    cl = build_cell_list(x, z, 0.05, (0.0, 1.0, 0.0, 0.6))
+    near = occupied_neighbourhood(cl)
+    occupied = {(int(c // cl.ncx), int(c % cl.ncx)) for c in cl.cell_of}
+    for c in range(cl.ncx * cl.ncz):
+        iz, ix = divmod(c, cl.ncx)
+        expected = any(abs(iz - oz) <= CELL_REACH and abs(ix - ox) <= CELL_REACH
+                       for oz, ox in occupied)
+        assert bool(near[c]) == expected
+    assert 0 < near.sum() < near.size

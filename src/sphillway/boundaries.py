@@ -100,10 +100,12 @@ def rogers_dalrymple_force(psi, xi, db, h, c_a, z_rel, h0, u_perp, c0):
 
 @njit(cache=True, parallel=True)
 def repulsive_wall_acceleration(x, z, u, w, rho, kind, wx, wz, wnx, wnz, wdb,
-                                order, cell_start, ncx, ncz, x0, z0, cell_size,
+                                order, cell_start, ncx, ncz, x0, z0, cell_size, near,
                                 h, c0, rho0, z_swl, h0, ax, az):
     """Add the repulsive wall force (:func:`rogers_dalrymple_force`) to ``ax, az`` of every
-    fluid particle, gathering wall particles from their (static) cell list."""
+    fluid particle, gathering wall particles from their (static) cell list; ``near`` marks
+    the cells with a wall particle in their stencil
+    (:func:`sphillway.neighbours.occupied_neighbourhood`), the others are skipped."""
     n = x.shape[0]
     inv = 1.0 / cell_size
     for a in prange(n):
@@ -116,6 +118,8 @@ def repulsive_wall_acceleration(x, z, u, w, rho, kind, wx, wz, wnx, wnz, wdb,
             continue  # farther than the cell reach from every wall particle
         ix = min(max(ix, 0), ncx - 1)
         iz = min(max(iz, 0), ncz - 1)
+        if not near[iz * ncx + ix]:
+            continue
         t = rho[a] / rho0
         c_a = c0 * t * t * t
         iz_lo, iz_hi, ix_lo, ix_hi = neighbour_cell_rows(iz * ncx + ix, ncx, ncz)

@@ -18,7 +18,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
-__all__ = ["CellList", "build_cell_list", "neighbour_pairs", "CELL_REACH", "cell_size"]
+__all__ = ["CellList", "build_cell_list", "neighbour_pairs", "CELL_REACH", "cell_size",
+           "occupied_neighbourhood"]
 
 #: Cells visited on each side of a particle's own cell.  The cells have side
 #: ``support / CELL_REACH``: with 2 (cells of side h, a 5 x 5 block) a particle checks about
@@ -167,3 +168,17 @@ def neighbour_pairs(x: np.ndarray, z: np.ndarray, radius: float) -> np.ndarray:
     pairs = np.empty((int(counts.sum()), 2), dtype=np.int64)
     _fill_pairs(x, z, cl.order, cl.cell_start, cl.cell_of, cl.ncx, cl.ncz, r2, offsets, pairs)
     return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+
+
+def occupied_neighbourhood(cl: CellList) -> np.ndarray:
+    """Per cell: whether any point lies in its stencil (the cells a particle there visits).
+
+    For a static point set such as the repulsive wall particles this lets a loop skip, with one
+    lookup, the particles of the fluid that are nowhere near a wall (most of them)."""
+    count = np.diff(cl.cell_start).reshape(cl.ncz, cl.ncx) > 0
+    near = np.zeros_like(count)
+    for dz in range(-CELL_REACH, CELL_REACH + 1):
+        for dx in range(-CELL_REACH, CELL_REACH + 1):
+            src = count[max(dz, 0):cl.ncz + min(dz, 0), max(dx, 0):cl.ncx + min(dx, 0)]
+            near[max(-dz, 0):cl.ncz + min(-dz, 0), max(-dx, 0):cl.ncx + min(-dx, 0)] |= src
+    return near.ravel()

@@ -35,7 +35,7 @@ from .geometry import (Layout, build_layout, dynamic_wall_rows, mdbc_wall_rows, 
                        repulsive_wall)
 from .integrators import INTEGRATORS
 from .io import OutputWriter
-from .neighbours import build_cell_list, cell_size
+from .neighbours import build_cell_list, cell_size, occupied_neighbourhood
 from .open_boundaries import OpenBoundaries
 from .particles import FLUID, WALL, ParticleArrays
 from .scheme import (GRADIENT_SINGULAR_TOL, N_ACCUMULATORS, make_interaction,
@@ -137,6 +137,7 @@ class Simulation:
                                              _bounds(self.markers))
         self._wall_cells = build_cell_list(self.walls.x, self.walls.z, cell_size(h),
                                            _bounds(self.walls))
+        self._wall_near = occupied_neighbourhood(self._wall_cells)
         # inflow / outflow buffers (sphillway.open_boundaries): adds the buffer particles
         self.open_boundaries = (OpenBoundaries(self, lay.open_boundaries)
                                 if lay.open_boundaries is not None else None)
@@ -212,7 +213,7 @@ class Simulation:
             repulsive_wall_acceleration(pa.x, pa.z, pa.u, pa.w, pa.rho, pa.kind,
                                         w.x, w.z, w.nx, w.nz, w.spacing,
                                         wc.order, wc.cell_start, wc.ncx, wc.ncz, wc.x0, wc.z0,
-                                        wc.size, k.h, k.c0, k.rho0, k.z_swl, k.h0,
+                                        wc.size, self._wall_near, k.h, k.c0, k.rho0, k.z_swl, k.h0,
                                         f["ax"], f["az"])
 
     def _interact_once(self, cl):

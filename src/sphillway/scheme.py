@@ -346,19 +346,14 @@ def time_step(ax, az, rho, cv, kind, h, c0, rho0, cfl):
     return cfl * min(dt_f.min(), dt_cv.min())
 
 
-#: rows of the per-chunk accumulators of :func:`make_pair_interaction`
-_ACC = ("drho", "ax", "az", "xu", "xw", "cv", "dudx", "dudz", "dwdx", "dwdz",
-        "m_xx", "m_xz", "m_zx", "m_zz")
-N_ACCUMULATORS = len(_ACC)
-
-
 @lru_cache(maxsize=None)
 def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none",
                           kernel_correction: str = "none"):
     """The loop of :func:`make_interaction`, visiting each pair once.
 
     Same physics and the same signature, plus two trailing arguments ``acc, nchunks``: ``acc``
-    is a scratch array of shape ``(N_ACCUMULATORS, nchunks, n)``.  The cell-ordered particles
+    is a scratch array of shape ``(rows, nchunks, n)`` with ``rows`` the returned function's
+    ``accumulator_rows`` attribute (6 to 14 with the options; 10 for the default scheme).  The cell-ordered particles
     are cut into ``nchunks`` contiguous chunks (one per thread); a particle visits only the
     half of its stencil that follows it (the rest of its own cell, the next cells of its row,
     the rows above), so each pair is met once, its shared factors (distance, kernel, the
@@ -385,6 +380,11 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
     use_gradient_kc = kernel_correction == "gradient"
     kid = kernel_id(kernel)
     reach = CELL_REACH
+    # accumulator rows: 0-5 always (drho, ax, az, xu, xw, cv), then the velocity gradient
+    # (SPS) and the correction moments only when used, so memory stays small per thread
+    i_g = 6
+    i_m = i_g + (4 if use_sps else 0)
+    rows = i_m + (4 if use_gradient_kc else 1 if use_shepard_kc else 0)
 
     @njit(parallel=True, cache=True, fastmath=True)
     def interact_pairs(x, z, u, w, rho, p, mass, kind, txx, txz, tzz,
@@ -467,7 +467,7 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                         rho_b = rho[b]
                         if use_shepard_kc:
                             a_sxx += v_b * w_ab
-                            acc[10, c, b] += v_a * w_ab
+                            acc[i_m, c, b] += v_a * w_ab
                             scale = 0.5 * (c_xx[a] + c_xx[b])
                             gx *= scale
                             gz *= scale
@@ -488,10 +488,10 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                             a_sxz -= v_b * t_xz
                             a_szx -= v_b * t_zx
                             a_szz -= v_b * t_zz
-                            acc[10, c, b] -= v_a * t_xx
-                            acc[11, c, b] -= v_a * t_xz
-                            acc[12, c, b] -= v_a * t_zx
-                            acc[13, c, b] -= v_a * t_zz
+                            acc[i_m, c, b] -= v_a * t_xx
+                            acc[i_m + 1, c, b] -= v_a * t_xz
+                            acc[i_m + 2, c, b] -= v_a * t_zx
+                            acc[i_m + 3, c, b] -= v_a * t_zz
                             gax = c_xx[a] * gx + c_xz[a] * gz
                             gaz = c_zx[a] * gx + c_zz[a] * gz
                             gbx = c_xx[b] * gx + c_xz[b] * gz
@@ -568,10 +568,10 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                             a_dudz -= v_b * du * gaz
                             a_dwdx -= v_b * dw * gax
                             a_dwdz -= v_b * dw * gaz
-                            acc[6, c, b] -= v_a * du * gbx
-                            acc[7, c, b] -= v_a * du * gbz
-                            acc[8, c, b] -= v_a * dw * gbx
-                            acc[9, c, b] -= v_a * dw * gbz
+                            acc[i_g, c, b] -= v_a * du * gbx
+                            acc[i_g + 1, c, b] -= v_a * du * gbz
+                            acc[i_g + 2, c, b] -= v_a * dw * gbx
+                            acc[i_g + 3, c, b] -= v_a * dw * gbz
                         if fluid_a:
                             a_ax += m_b * fx
                             a_az += m_b * fz
@@ -590,16 +590,16 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                 acc[3, c, a] += a_xu
                 acc[4, c, a] += a_xw
                 if use_sps:
-                    acc[6, c, a] += a_dudx
-                    acc[7, c, a] += a_dudz
-                    acc[8, c, a] += a_dwdx
-                    acc[9, c, a] += a_dwdz
+                    acc[i_g, c, a] += a_dudx
+                    acc[i_g + 1, c, a] += a_dudz
+                    acc[i_g + 2, c, a] += a_dwdx
+                    acc[i_g + 3, c, a] += a_dwdz
                 if use_shepard_kc or use_gradient_kc:
-                    acc[10, c, a] += a_sxx
+                    acc[i_m, c, a] += a_sxx
                 if use_gradient_kc:
-                    acc[11, c, a] += a_sxz
-                    acc[12, c, a] += a_szx
-                    acc[13, c, a] += a_szz
+                    acc[i_m + 1, c, a] += a_sxz
+                    acc[i_m + 2, c, a] += a_szx
+                    acc[i_m + 3, c, a] += a_szz
                 acc[5, c, a] = max(acc[5, c, a], a_cv)
         # sum the chunks in a fixed order and finish each particle
         for a in prange(n):
@@ -625,16 +625,16 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                 xs_w += acc[4, c, a]
                 cv_a = max(cv_a, acc[5, c, a])
                 if use_sps:
-                    dudx += acc[6, c, a]
-                    dudz += acc[7, c, a]
-                    dwdx += acc[8, c, a]
-                    dwdz += acc[9, c, a]
+                    dudx += acc[i_g, c, a]
+                    dudz += acc[i_g + 1, c, a]
+                    dwdx += acc[i_g + 2, c, a]
+                    dwdz += acc[i_g + 3, c, a]
                 if use_shepard_kc or use_gradient_kc:
-                    s_xx += acc[10, c, a]
+                    s_xx += acc[i_m, c, a]
                 if use_gradient_kc:
-                    s_xz += acc[11, c, a]
-                    s_zx += acc[12, c, a]
-                    s_zz += acc[13, c, a]
+                    s_xz += acc[i_m + 1, c, a]
+                    s_zx += acc[i_m + 2, c, a]
+                    s_zz += acc[i_m + 3, c, a]
             drho[a] = d_rho
             cv[a] = cv_a
             if use_shepard_kc:
@@ -663,4 +663,5 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                 txz_new[a] = 0.0
                 tzz_new[a] = 0.0
 
+    interact_pairs.accumulator_rows = rows
     return interact_pairs

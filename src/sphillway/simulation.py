@@ -38,8 +38,7 @@ from .io import OutputWriter
 from .neighbours import build_cell_list, cell_size, occupied_neighbourhood
 from .open_boundaries import OpenBoundaries
 from .particles import FLUID, WALL, ParticleArrays
-from .scheme import (GRADIENT_SINGULAR_TOL, N_ACCUMULATORS, make_interaction,
-                     make_pair_interaction, time_step)
+from .scheme import GRADIENT_SINGULAR_TOL, make_interaction, make_pair_interaction, time_step
 
 __all__ = ["Simulation", "SimulationError", "Constants"]
 
@@ -222,8 +221,9 @@ class Simulation:
         if self._pairwise:
             nchunks = numba.get_num_threads()
             acc = f.get("acc")
-            if acc is None or acc.shape != (N_ACCUMULATORS, nchunks, pa.n):
-                acc = f["acc"] = np.zeros((N_ACCUMULATORS, nchunks, pa.n))
+            shape = (self._interact.accumulator_rows, nchunks, pa.n)
+            if acc is None or acc.shape != shape:
+                acc = f["acc"] = np.zeros(shape)
             extra = (acc, nchunks)
         self._interact(pa.x, pa.z, pa.u, pa.w, pa.rho, pa.p, pa.mass, pa.kind,
                        pa.txx, pa.txz, pa.tzz, pa.c_xx, pa.c_xz, pa.c_zx, pa.c_zz,

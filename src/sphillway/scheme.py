@@ -9,12 +9,17 @@ constants captured by the closure, so Numba compiles away the branches of terms 
 there is no per-pair option test at run time.  Compiled loops are cached per configuration (in
 memory and on disk).
 
+:func:`make_pair_interaction` builds the same physics as a loop that meets each pair once
+and adds the contributions to both particles (the solver's default, about 30 % faster);
+:func:`make_interaction`, where each particle gathers all its neighbours, is the reference
+it is tested against.
+
 Two per-particle quantities are lagged by one force evaluation to keep a single neighbour pass:
 the SPS stress (as in DualSPHysics) and the kernel-correction factors (the Shepard sum
 ``S_a = Σ_b V_b W_ab`` or the gradient-correction matrix ``L_a = M_a⁻¹``).  In one step a
 particle moves about ``CFL·h·|u|/c ≈ 0.03 h``, so the lag changes them by far less than the
-corrections themselves; :func:`sphillway.corrections.correction_factors` computes the
-un-lagged values for the first evaluation.
+corrections themselves; before the first step the simulation runs the loop once to measure
+them at the initial state.
 """
 
 from __future__ import annotations
@@ -45,7 +50,7 @@ from .kernels import kernel_id, kernel_w, kernel_wf
 from .neighbours import CELL_REACH, neighbour_cell_rows
 
 __all__ = ["VISCOSITY_MODELS", "DENSITY_TERMS", "KERNEL_CORRECTIONS", "GRADIENT_SINGULAR_TOL",
-           "make_interaction", "time_step"]
+           "make_interaction", "make_pair_interaction", "time_step"]
 
 #: viscosity option → (laminar term, SPS term, artificial viscosity)
 VISCOSITY_MODELS = {
@@ -68,6 +73,26 @@ GRADIENT_SINGULAR_TOL = 0.01
 
 _FLUID = 0
 _WALL = 1
+
+
+def _term_switches(kernel, viscosity, density_term, kernel_correction):
+    """The options of a run, checked, as the constants the loop factories compile in:
+    the kernel code and one switch per term."""
+    if viscosity not in VISCOSITY_MODELS:
+        raise ValueError(
+            f"physics.viscosity = {viscosity!r}; allowed: {', '.join(VISCOSITY_MODELS)}"
+        )
+    if density_term not in DENSITY_TERMS:
+        raise ValueError(
+            f"density term {density_term!r}; allowed: {', '.join(DENSITY_TERMS)}")
+    if kernel_correction not in KERNEL_CORRECTIONS:
+        raise ValueError(f"physics.kernel_correction = {kernel_correction!r}; "
+                         f"allowed: {', '.join(KERNEL_CORRECTIONS)}")
+    use_laminar, use_sps, use_artificial = VISCOSITY_MODELS[viscosity]
+    return (kernel_id(kernel), use_laminar, use_sps, use_artificial,
+            density_term == "riemann", density_term in ("delta", "delta_fourtakas"),
+            density_term == "delta_fourtakas", kernel_correction == "kernel",
+            kernel_correction == "gradient")
 
 
 @lru_cache(maxsize=None)
@@ -114,25 +139,13 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
         t = 0.05 s where the free surface leaves the wall.
 
     Compiled with ``fastmath``: results are still identical run to run at a fixed thread
-    count (each particle sums its own neighbours in a fixed order).
+    count (each particle sums its own neighbours in a fixed order).  This gather loop is the
+    reference; the solver uses :func:`make_pair_interaction` unless ``run.neighbour_loop =
+    "gather"``.
     """
-    if viscosity not in VISCOSITY_MODELS:
-        raise ValueError(
-            f"physics.viscosity = {viscosity!r}; allowed: {', '.join(VISCOSITY_MODELS)}"
-        )
-    if density_term not in DENSITY_TERMS:
-        raise ValueError(
-            f"density term {density_term!r}; allowed: {', '.join(DENSITY_TERMS)}")
-    if kernel_correction not in KERNEL_CORRECTIONS:
-        raise ValueError(f"physics.kernel_correction = {kernel_correction!r}; "
-                         f"allowed: {', '.join(KERNEL_CORRECTIONS)}")
-    use_laminar, use_sps, use_artificial = VISCOSITY_MODELS[viscosity]
-    use_riemann = density_term == "riemann"
-    use_delta = density_term in ("delta", "delta_fourtakas")
-    use_fourtakas = density_term == "delta_fourtakas"
-    use_shepard_kc = kernel_correction == "kernel"
-    use_gradient_kc = kernel_correction == "gradient"
-    kid = kernel_id(kernel)
+    (kid, use_laminar, use_sps, use_artificial, use_riemann, use_delta, use_fourtakas,
+     use_shepard_kc, use_gradient_kc) = _term_switches(kernel, viscosity, density_term,
+                                                       kernel_correction)
 
     @njit(parallel=True, cache=True, fastmath=True)
     def interact(x, z, u, w, rho, p, mass, kind, txx, txz, tzz,
@@ -353,32 +366,18 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
 
     Same physics and the same signature, plus two trailing arguments ``acc, nchunks``: ``acc``
     is a scratch array of shape ``(rows, nchunks, n)`` with ``rows`` the returned function's
-    ``accumulator_rows`` attribute (6 to 14 with the options; 10 for the default scheme).  The cell-ordered particles
-    are cut into ``nchunks`` contiguous chunks (one per thread); a particle visits only the
-    half of its stencil that follows it (the rest of its own cell, the next cells of its row,
-    the rows above), so each pair is met once, its shared factors (distance, kernel, the
+    ``accumulator_rows`` attribute (6 to 14 with the options; 10 for the default scheme).
+    The cell-ordered particles are cut into ``nchunks`` contiguous chunks (one per thread);
+    a particle visits only the half of its stencil that follows it (the rest of its own cell,
+    the next cells of its row, the rows above), so each pair is met once, its shared factors (distance, kernel, the
     symmetric pressure, viscosity and XSPH factors) are computed once, and the contributions to
     both particles go to the accumulators of the chunk that met the pair.  A final pass sums
     the chunks in a fixed order, so the results are identical run to run for a given
     ``nchunks``; they equal the gather loop's to round-off (tested).
     """
-    if viscosity not in VISCOSITY_MODELS:
-        raise ValueError(
-            f"physics.viscosity = {viscosity!r}; allowed: {', '.join(VISCOSITY_MODELS)}"
-        )
-    if density_term not in DENSITY_TERMS:
-        raise ValueError(
-            f"density term {density_term!r}; allowed: {', '.join(DENSITY_TERMS)}")
-    if kernel_correction not in KERNEL_CORRECTIONS:
-        raise ValueError(f"physics.kernel_correction = {kernel_correction!r}; "
-                         f"allowed: {', '.join(KERNEL_CORRECTIONS)}")
-    use_laminar, use_sps, use_artificial = VISCOSITY_MODELS[viscosity]
-    use_riemann = density_term == "riemann"
-    use_delta = density_term in ("delta", "delta_fourtakas")
-    use_fourtakas = density_term == "delta_fourtakas"
-    use_shepard_kc = kernel_correction == "kernel"
-    use_gradient_kc = kernel_correction == "gradient"
-    kid = kernel_id(kernel)
+    (kid, use_laminar, use_sps, use_artificial, use_riemann, use_delta, use_fourtakas,
+     use_shepard_kc, use_gradient_kc) = _term_switches(kernel, viscosity, density_term,
+                                                       kernel_correction)
     reach = CELL_REACH
     # accumulator rows: 0-5 always (drho, ax, az, xu, xw, cv), then the velocity gradient
     # (SPS) and the correction moments only when used, so memory stays small per thread

@@ -25,6 +25,7 @@ from bench_step import SCHEMES, machine  # noqa: E402
 
 VARIANTS = {
     "none": {},
+    "run.neighbour_loop=gather": {"neighbour_loop": "gather"},
     "kernel_correction=kernel": {"kernel_correction": "kernel"},
     "kernel_correction=gradient": {"kernel_correction": "gradient"},
     "density_filter=shepard": {"density_filter": "shepard"},
@@ -40,12 +41,13 @@ VARIANTS = {
 }
 
 
-def time_variant(physics, dx, steps, lattice="cartesian"):
+def time_variant(physics, dx, steps, lattice="cartesian", loop="pairs"):
     import sphillway
 
     case = sphillway.Case.from_dict({
         "case": {"kind": "dam_break"}, "particles": {"dx": dx, "lattice": lattice},
-        "physics": physics, "run": {"t_end": 10.0, "output_interval": 1.0}})
+        "physics": physics,
+        "run": {"t_end": 10.0, "output_interval": 1.0, "neighbour_loop": loop}})
     sim = sphillway.Simulation(case)
     t0 = time.perf_counter()
     sim.step()
@@ -83,7 +85,8 @@ def main():
     for name, physics in rows:
         physics = dict(physics)
         lattice = physics.pop("lattice", "cartesian")
-        r = time_variant(physics, dx, args.steps, lattice)
+        loop = physics.pop("neighbour_loop", "pairs")
+        r = time_variant(physics, dx, args.steps, lattice, loop)
         if base is None:
             base = r["ns_per_particle_step"]
         r["relative_to_default"] = r["ns_per_particle_step"] / base

@@ -423,6 +423,23 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                 rho_a = rho[a]
                 m_a = mass[a]
                 v_a = vol[a]
+                # a's values in locals: the stores into acc could alias any array for the
+                # compiler, which would otherwise reload them for every pair
+                p_a = p[a]
+                p_rho2_a = p_rho2[a]
+                z_a = imp[a] if use_riemann else 0.0
+                ul_a = u_lag[a]
+                wl_a = w_lag[a]
+                pl_a = p_lag[a]
+                rl_a = rho_lag[a]
+                txx_a = txx[a]
+                txz_a = txz[a]
+                tzz_a = tzz[a]
+                l_xx = c_xx[a]
+                l_xz = c_xz[a]
+                l_zx = c_zx[a]
+                l_zz = c_zz[a]
+                c_a = sound_speed(rho_a, rho0, c0)
                 # a's sums stay in registers; b's go to this chunk's accumulators
                 a_drho = 0.0
                 a_ax = 0.0
@@ -467,7 +484,7 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                         if use_shepard_kc:
                             a_sxx += v_b * w_ab
                             acc[i_m, c, b] += v_a * w_ab
-                            scale = 0.5 * (c_xx[a] + c_xx[b])
+                            scale = 0.5 * (l_xx + c_xx[b])
                             gx *= scale
                             gz *= scale
                         # ga: a's gradient, gb: b's gradient with a's orientation (+∇_a W),
@@ -491,8 +508,8 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                             acc[i_m + 1, c, b] -= v_a * t_xz
                             acc[i_m + 2, c, b] -= v_a * t_zx
                             acc[i_m + 3, c, b] -= v_a * t_zz
-                            gax = c_xx[a] * gx + c_xz[a] * gz
-                            gaz = c_zx[a] * gx + c_zz[a] * gz
+                            gax = l_xx * gx + l_xz * gz
+                            gaz = l_zx * gx + l_zz * gz
                             gbx = c_xx[b] * gx + c_xz[b] * gz
                             gbz = c_zx[b] * gx + c_zz[b] * gz
                             mgx = 0.5 * (gax + gbx)
@@ -507,13 +524,12 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                             ez = -dz * inv_r
                             un_a = ua * ex + wa * ez
                             un_b = u[b] * ex + w[b] * ez
-                            z_a = imp[a]
                             z_b = imp[b]
-                            u_star, p_star = riemann_star_state(un_a, un_b, p[a], p[b], z_a, z_b)
-                            ln_a = u_lag[a] * ex + w_lag[a] * ez
+                            u_star, p_star = riemann_star_state(un_a, un_b, p_a, p[b], z_a, z_b)
+                            ln_a = ul_a * ex + wl_a * ez
                             ln_b = u_lag[b] * ex + w_lag[b] * ez
                             inv_z = 1.0 / (z_a + z_b)
-                            u_star += ((p_lag[a] - p_lag[b]) - (p[a] - p[b])) * inv_z
+                            u_star += ((pl_a - p_lag[b]) - (p_a - p[b])) * inv_z
                             p_star += z_a * z_b * ((ln_a - ln_b) - (un_a - un_b)) * inv_z
                             a_drho += riemann_continuity(v_b, rho_a, (un_a - u_star) * ex,
                                                                (un_a - u_star) * ez, gax, gaz)
@@ -523,7 +539,7 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                             a_drho += continuity(m_b, du, dw, gax, gaz)
                             acc[0, c, b] += continuity(m_a, du, dw, gbx, gbz)
                         if use_delta:
-                            drho_ab = rho_lag[a] - rho_lag[b]
+                            drho_ab = rl_a - rho_lag[b]
                             if use_fourtakas:
                                 if fluid_a and fluid_b:
                                     drho_ab -= hydrostatic_density_difference(rho0, gravity,
@@ -545,11 +561,10 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                         if use_riemann:
                             fp = riemann_pressure_gradient(1.0, p_star, rho_a, rho_b)
                         else:
-                            fp = pressure_gradient(1.0, p_rho2[a], p_rho2[b])
+                            fp = pressure_gradient(1.0, p_rho2_a, p_rho2[b])
                         if use_artificial:
                             fp += artificial_viscosity(1.0, alpha, h,
-                                                       sound_speed(rho_a, rho0, c0),
-                                                       sound_speed(rho_b, rho0, c0),
+                                                       c_a, sound_speed(rho_b, rho0, c0),
                                                        inv_rho_sum, udotr, inv_r2eta)
                         fx = fp * mgx
                         fz = fp * mgz
@@ -558,9 +573,9 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                             fx += fl * du
                             fz += fl * dw
                         if use_sps:
-                            sxx = txx[a] + txx[b]
-                            sxz = txz[a] + txz[b]
-                            szz = tzz[a] + tzz[b]
+                            sxx = txx_a + txx[b]
+                            sxz = txz_a + txz[b]
+                            szz = tzz_a + tzz[b]
                             fx += sxx * mgx + sxz * mgz
                             fz += sxz * mgx + szz * mgz
                             a_dudx -= v_b * du * gax

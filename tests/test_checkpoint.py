@@ -218,10 +218,22 @@ def _poll_checkpoint(path, proc, frames, timeout=90.0):
     raise AssertionError(f"no checkpoint with {frames} frames after {timeout} s")
 
 
+def _sphillway(*args):
+    subprocess.run([sys.executable, "-m", "sphillway", *map(str, args)], env=_env(),
+                   check=True, capture_output=True, text=True)
+
+
 def test_sigkill_leaves_a_readable_file_and_a_usable_checkpoint(tmp_path):
+    """Every run here is its own interpreter, after one that fills Numba's disk cache: a loop
+    compiled in the process can differ in the last bits from the same loop loaded from the
+    cache (measured: 4e-11 m in x after 0.02 s), so bit-identity is between processes that
+    both load it."""
     case = make_case(t_end=100.0, checkpoint_interval=0.3)
     toml = tmp_path / "long.toml"
     toml.write_text(tomli_w.dumps(case.to_dict()))
+    warm = tmp_path / "warm.toml"
+    warm.write_text(tomli_w.dumps(make_case(t_end=0.002, output_interval=0.001).to_dict()))
+    _sphillway("run", warm, "-o", tmp_path / "warm.h5", "-q")
     out = tmp_path / "out.h5"
     proc = subprocess.Popen([sys.executable, "-m", "sphillway", "run", str(toml), "-o", str(out),
                              "-q"], env=_env(), stderr=subprocess.PIPE, text=True)
@@ -244,11 +256,11 @@ def test_sigkill_leaves_a_readable_file_and_a_usable_checkpoint(tmp_path):
     xgrids = ET.parse(xdmf_path(out)).getroot().findall("./Domain/Grid/Grid")
     assert len(names) - 1 <= len(xgrids) <= len(names)  # sidecar at most one frame behind
     until = round(ck["time"] + 0.03, 6)
-    # the resume verb in this process (a second interpreter would compile the loops again)
-    from sphillway.cli import main
-    assert main(["resume", str(out), "--until", str(until), "-q"]) == 0
+    _sphillway("resume", out, "--until", until, "-q")
     last = sphillway.read_frame(out, -1)["time"]
     assert until - 0.02 < last < until + 1e-3
+    ref_toml = tmp_path / "ref.toml"
+    ref_toml.write_text(tomli_w.dumps(make_case(t_end=until).to_dict()))
     ref = tmp_path / "ref.h5"
-    sphillway.Simulation(case).run(until=until, output=ref)
+    _sphillway("run", ref_toml, "-o", ref, "-q")
     assert_same_frames(ref, out)

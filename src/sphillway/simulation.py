@@ -212,8 +212,8 @@ class Simulation:
             repulsive_wall_acceleration(pa.x, pa.z, pa.u, pa.w, pa.rho, pa.kind,
                                         w.x, w.z, w.nx, w.nz, w.spacing,
                                         wc.order, wc.cell_start, wc.ncx, wc.ncz, wc.x0, wc.z0,
-                                        wc.size, self._wall_near, k.h, k.c0, k.rho0, k.z_swl, k.h0,
-                                        f["ax"], f["az"])
+                                        wc.size, self._wall_near, k.h, k.c0, k.rho0, k.z_swl,
+                                        k.h0, f["ax"], f["az"])
 
     def _interact_once(self, cl):
         pa, k, f = self.particles, self.constants, self._scratch()

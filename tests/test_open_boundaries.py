@@ -334,3 +334,64 @@ def test_check_draws_buffers_and_dimensions(tmp_path, capsys):
     lay = sphillway.Simulation(sphillway.load_case(case)).layout
     labels = [d["label"] for d in lay.meta["dimensions"]]
     assert any("L = 0.500 m" in s for s in labels) and any("d = 0.100 m" in s for s in labels)
+
+
+def _weir_sim(dx=0.02, **geo):
+    case = Case.from_dict({"case": {"kind": "weir"}, "geometry": dict(WEIR, **geo),
+                           "particles": {"dx": dx}, "run": {"t_end": 1.0, "threads": 1}})
+    return sphillway.Simulation(case)
+
+
+def test_inflow_level_sets_the_buffer_depth_for_a_given_q():
+    """``inflow_level``: buffer surface at crest + level (whole rows), flux still exactly q."""
+    sim = _weir_sim(upstream="inflow", inflow_q=0.05, inflow_level=0.14)
+    ob = sim.open_boundaries
+    assert ob.depth == pytest.approx(0.34) and ob.q == 0.05
+    assert ob.u_in == pytest.approx(0.05 / ob.depth, rel=1e-12)
+    # the critical-flow head of q = 0.05 over P = 0.2 m lies well below 0.14 m
+    assert head_from_discharge(0.05, 0.2, G) < 0.12
+    with pytest.raises(CaseError, match=r"geometry\.inflow_level"):
+        _weir_sim(upstream="inflow", inflow_head=0.1, inflow_level=0.14)
+
+
+def test_level_controlled_inflow_follows_the_flow():
+    """``inflow_control = "level"``: depth crest + inflow_head, the buffer velocity starts at
+    the critical-flow estimate and relaxes to the fluid velocity downstream of the inlet; the
+    particle count balance stays exact."""
+    sim = _weir_sim(upstream="inflow", inflow_head=0.1, inflow_control="level",
+                    reach_length=0.6)
+    ob, pa = sim.open_boundaries, sim.particles
+    assert ob.control == "level" and ob.depth == pytest.approx(0.3)
+    u0 = discharge_from_head(0.1, 0.2, G) / ob.depth
+    assert ob.u_in == pytest.approx(u0, rel=1e-12)
+    assert "holding the level" in ob.describe()
+    for _ in range(200):
+        sim.step()
+    a, b = sphillway.open_boundaries.LEVEL_BAND
+    sel = (pa.kind == FLUID) & (pa.x >= ob.x_in + a * ob.dx) & (pa.x < ob.x_in + b * ob.dx)
+    # the reach starts at rest: the buffer has slowed down towards the fluid there
+    assert 0.0 <= ob.u_in < u0
+    assert abs(ob.u_in - pa.u[sel].mean()) < 0.5 * u0
+    buf = pa.kind == BUFFER
+    assert np.allclose(pa.u[buf & (pa.x < ob.x_in)], ob.u_in)
+    sim.check()
+    bal = sim.mass_balance()
+    assert bal["count_initial"] + bal["count_in"] - bal["count_out"] == bal["count_stored"]
+    for bad in (dict(inflow_q=0.05), dict(inflow_head=0.1, inflow_level=0.12)):
+        with pytest.raises(CaseError, match=r"geometry\.inflow_control"):
+            _weir_sim(upstream="inflow", inflow_control="level", **bad)
+    with pytest.raises(CaseError, match=r"geometry\.inflow_control"):
+        _weir_sim(tank_length=0.6, inflow_control="level")
+
+
+def test_outlet_reach_moves_the_deletion_line():
+    """``outlet_reach``: fluid is deleted that far past the floor end instead of 2h."""
+    sim = _weir_sim(tank_length=0.6, outlet_reach=0.3)
+    ob = sim.open_boundaries
+    assert ob.x_out == pytest.approx(sim.layout.meta["x_end"] + 0.3)
+    assert _weir_sim(tank_length=0.6).open_boundaries.x_out == pytest.approx(
+        sim.layout.meta["x_end"] + 2 * sim.constants.h)
+    with pytest.raises(CaseError, match=r"geometry\.outlet_reach"):
+        _weir_sim(tank_length=0.6, outlet_reach=0.6)  # beyond the domain margin
+    with pytest.raises(ValueError, match="reach"):
+        sphillway.open_boundaries.Outflow(x=1.0, mode="buffer", reach=0.2)

@@ -90,12 +90,18 @@ from .particles import BUFFER, FLUID, WALL
 
 __all__ = ["Inflow", "Outflow", "OpenBoundarySpec", "OpenBoundaries", "buffer_layers",
            "discharge_from_head", "head_from_discharge", "MAX_BUFFER_LAYERS",
-           "floor_beyond_buffer", "OUTFLOW_MODES"]
+           "floor_beyond_buffer", "OUTFLOW_MODES", "INFLOW_CONTROLS", "LEVEL_RELAXATION",
+           "LEVEL_BAND"]
 
 #: most buffer layers any smoothing length allowed by the case file needs
 #: (``physics.coef_h <= 2``: ``2h/dx <= 5.66``)
 MAX_BUFFER_LAYERS = 8
 OUTFLOW_MODES = ("delete", "buffer")
+INFLOW_CONTROLS = ("discharge", "level")
+#: ``control = "level"``: relaxation time (s) of the buffer velocity to the measured one, and
+#: the band ``[x_in + a dx, x_in + b dx]`` where the fluid velocity is measured
+LEVEL_RELAXATION = 0.05
+LEVEL_BAND = (2.0, 6.0)
 
 
 def buffer_layers(h: float, dx: float) -> int:
@@ -158,7 +164,16 @@ class Inflow:
     ``z_bottom`` (m).  Give ``q`` (m²/s) and ``depth`` (m, above the floor), or ``head`` (m,
     above a crest ``crest_height`` high; the depth is then ``crest_height + head``, and ``q``
     from :func:`discharge_from_head`), or ``q`` with ``crest_height`` and no depth (the head is
-    then :func:`head_from_discharge`)."""
+    then :func:`head_from_discharge`).
+
+    ``control = "discharge"`` (default) injects ``q``.  ``control = "level"`` holds the
+    buffer depth and lets the discharge follow the flow, like a reservoir at that level: the
+    buffer velocity relaxes (time constant :data:`LEVEL_RELAXATION`) to the mean velocity of
+    the fluid in a band just downstream of the inlet (:data:`LEVEL_BAND`, a zero-gradient
+    velocity), starting at the velocity of ``q`` (:meth:`resolve`: the critical-flow
+    estimate of ``head``); ``q`` is then only that estimate.  The storage of the reach then no longer has to fill to
+    the level the downstream control sets, so a weir or spillway fed this way settles in
+    about the time of a few gravity-wave crossings of the reach."""
 
     x: float
     z_bottom: float = 0.0
@@ -167,6 +182,12 @@ class Inflow:
     head: float = 0.0
     crest_height: float = 0.0
     key: str = "geometry"  # prefix of the case keys, for error messages
+    control: str = "discharge"
+
+    def __post_init__(self):
+        if self.control not in INFLOW_CONTROLS:
+            raise ValueError(f"inflow control {self.control!r}; allowed: "
+                             f"{', '.join(INFLOW_CONTROLS)}")
 
     def resolve(self, g: float) -> tuple[float, float]:
         """``(q, depth)`` (m²/s, m) with gravity ``g`` (m/s²)."""
@@ -191,17 +212,23 @@ class Inflow:
 class Outflow:
     """An outlet through the vertical line ``x`` (m), at floor level ``z`` (m).
 
-    ``mode = "delete"``: fluid is removed beyond ``x + 2h`` or below ``z - 2h`` past ``x``
-    (``x`` is the end of the floor).  ``mode = "buffer"``: zero-gradient outflow buffer
-    downstream of ``x`` (the floor continues under it)."""
+    ``mode = "delete"``: fluid is removed beyond ``x + 2h`` (``x + reach`` if ``reach > 0``,
+    m) or below ``z - 2h`` past ``x`` (``x`` is the end of the floor); a longer ``reach``
+    lets a jet leaving the floor at its level (a weir nappe over a short floor) fall freely
+    below the floor before it is deleted.  ``mode = "buffer"``: zero-gradient outflow
+    buffer downstream of ``x`` (the floor continues under it)."""
 
     x: float
     z: float = 0.0
     mode: str = "delete"
+    reach: float = 0.0
 
     def __post_init__(self):
         if self.mode not in OUTFLOW_MODES:
             raise ValueError(f"outflow mode {self.mode!r}; allowed: {', '.join(OUTFLOW_MODES)}")
+        if self.reach < 0 or (self.reach > 0 and self.mode != "delete"):
+            raise ValueError(f"outflow reach = {self.reach!r} m: must be >= 0, and > 0 only "
+                             f"with mode 'delete'")
 
 
 @dataclass(frozen=True)
@@ -270,8 +297,9 @@ class OpenBoundaries:
             self.q = q
             # particle volume per unit length of the buffer: the depth the flux sees
             self.depth_volume = self.n_lanes * volume / k.dx
-            self.u_in = q / self.depth_volume
-            self.froude = self.u_in / math.sqrt(k.gravity * self.depth) if k.gravity > 0 \
+            self.control = inf.control
+            self.u_in = q / self.depth_volume  # level control: the critical-flow estimate
+            self.froude = q / self.depth_volume / math.sqrt(k.gravity * self.depth) if k.gravity > 0 \
                 else math.inf
             i = np.arange(self.layers)
             bx = (self.lane_front[:, None] - i[None, :] * k.dx).ravel()
@@ -281,7 +309,7 @@ class OpenBoundaries:
             out = spec.outflow
             self.mode = out.mode
             self.x_floor_end, self.z_floor_end = float(out.x), float(out.z)
-            self.x_out = out.x + (2.0 * k.h if out.mode == "delete" else 0.0)
+            self.x_out = out.x + ((out.reach or 2.0 * k.h) if out.mode == "delete" else 0.0)
             if out.mode == "buffer" and spec.inflow is None:
                 raise ValueError("a 'buffer' outflow needs an inflow (its minimum velocity is "
                                  "a tenth of the inflow velocity)")
@@ -309,7 +337,7 @@ class OpenBoundaries:
         self._dynamic_walls = bool(np.any(pa.kind == WALL))
 
     #: what changes during a run (checkpoints store and restore it)
-    _STATE = ("n_in", "n_out", "n_out_inlet", "n_initial", "h_out", "u_mean_out", "u_out",
+    _STATE = ("n_in", "n_out", "n_out_inlet", "n_initial", "h_out", "u_mean_out", "u_out", "u_in",
               "lane_front")
 
     def get_state(self) -> dict:
@@ -379,6 +407,18 @@ class OpenBoundaries:
         u = self.u_in + 2.0 * (math.sqrt(g * h_out) - math.sqrt(g * self.depth_volume))
         return max(u, 0.1 * self.u_in)
 
+    def _follow_flow(self, sim):
+        """``control = "level"``: relax the buffer velocity to the mean velocity of the fluid
+        in the band :data:`LEVEL_BAND` downstream of the inlet (never below 0)."""
+        pa = sim.particles
+        a, b = LEVEL_BAND
+        sel = (pa.kind == FLUID) & (pa.x >= self.x_in + a * self.dx) & (pa.x < self.x_in + b * self.dx)
+        if not sel.any() or not sim.dt > 0:
+            return
+        u = float(pa.u[sel].mean())
+        r = min(1.0, sim.dt / LEVEL_RELAXATION)
+        self.u_in = max(0.0, self.u_in + r * (u - self.u_in))
+
     def _set_levels(self, sim, idx):
         """Copy the state of particles ``idx`` into the integrator's time levels."""
         pa = sim.particles
@@ -397,6 +437,8 @@ class OpenBoundaries:
         remove = np.zeros(pa.n, dtype=bool)
         new_x = new_z = None
         if self.spec.inflow is not None:
+            if self.control == "level":
+                self._follow_flow(sim)
             inb = np.flatnonzero(buffer & (x < self.x_mid))
             crossed = inb[x[inb] >= self.x_in]
             kind[crossed] = FLUID
@@ -481,9 +523,16 @@ class OpenBoundaries:
         """One line for logs and ``sphillway check``."""
         parts = []
         if self.spec.inflow is not None:
-            parts.append(f"inflow at x = {self.x_in:g} m: q = {self.q:.4g} m²/s, depth "
-                         f"{self.depth:.4g} m ({self.n_lanes} lanes x {self.layers} layers), "
-                         f"U = {self.u_in:.4g} m/s, Fr = {self.froude:.3g}")
+            if self.control == "level":
+                parts.append(f"inflow at x = {self.x_in:g} m holding the level: depth "
+                             f"{self.depth:.4g} m ({self.n_lanes} lanes x {self.layers} layers),"
+                             f" velocity follows the flow (now U = {self.u_in:.4g} m/s; "
+                             f"critical-flow estimate q = {self.q:.4g} m²/s, Fr = "
+                             f"{self.froude:.3g})")
+            else:
+                parts.append(f"inflow at x = {self.x_in:g} m: q = {self.q:.4g} m²/s, depth "
+                             f"{self.depth:.4g} m ({self.n_lanes} lanes x {self.layers} layers), "
+                             f"U = {self.u_in:.4g} m/s, Fr = {self.froude:.3g}")
         if self.spec.outflow is not None:
             what = ("particles deleted" if self.mode == "delete"
                     else "zero-gradient outflow buffer")

@@ -11,7 +11,9 @@ open at its upstream end ``x = -reach_length``, where an inflow buffer
 (:mod:`sphillway.open_boundaries`) injects the unit discharge ``inflow_q`` at the depth
 ``weir_height + H`` that passes it (broad-crested critical flow, approach velocity included),
 or the discharge of a given head ``inflow_head`` above the crest; with neither, the head is
-``initial_head``.  The reach is filled at rest to ``initial_head`` above the crest and the
+``initial_head``.  ``inflow_level`` sets the buffer surface above the crest for a given
+``inflow_q`` (e.g. the measured upstream level, where the critical-flow head of ``q`` would
+lie below it).  The reach is filled at rest to ``initial_head`` above the crest and the
 floor continues under the buffer.  The weir then reaches steady flow without a multi-metre
 draining tank.  The crest top
 is ``z = weir_height`` from ``x = 0`` (its upstream corner, also when rounded) to
@@ -19,8 +21,8 @@ is ``z = weir_height`` from ``x = 0`` (its upstream corner, also when rounded) t
 radius ``corner_radius`` tangent to the upstream face and to the crest top.  Below the
 downstream edge a vertical face drops to the floor, which continues ``downstream_length`` and
 then ends: no right wall (the open end).  Fluid that has fallen off it (``2h`` past its end,
-or below its level) is deleted and counted as outflow (open boundaries), with either
-``upstream``.
+or ``outlet_reach`` if set, or below its level) is deleted and counted as outflow (open
+boundaries), with either ``upstream``.
 
 The wall is one polyline, walked from the top of the tank's end wall down, along the floor, up
 the weir and over it, so that the fluid is on its left (:mod:`sphillway.geometry.walls`).
@@ -35,8 +37,8 @@ import numpy as np
 
 from ..case import CaseError, Key
 from ..constants import GRAVITY
-from ..open_boundaries import (Inflow, OpenBoundarySpec, Outflow, floor_beyond_buffer,
-                               head_from_discharge)
+from ..open_boundaries import (INFLOW_CONTROLS, Inflow, OpenBoundarySpec, Outflow,
+                               floor_beyond_buffer, head_from_discharge)
 from .fill import lattice_points
 from .layout import Layout, dimension
 
@@ -72,6 +74,14 @@ TANK_CREST_SCHEMA = {
     "inflow_head": Key(0.0, float, lo=0.0,
                        doc="upstream = 'inflow': head above the crest at the inlet (m), q from "
                            "critical flow; 0 = initial_head (when inflow_q = 0)"),
+    "inflow_level": Key(0.0, float, lo=0.0,
+                        doc="upstream = 'inflow' with inflow_q: surface of the inflow buffer "
+                            "above the crest (m), e.g. a measured upstream level; 0 = the "
+                            "critical-flow head of inflow_q"),
+    "inflow_control": Key("discharge", str, choices=INFLOW_CONTROLS,
+                          doc="upstream = 'inflow': 'discharge' injects q; 'level' holds the "
+                              "buffer surface at inflow_head (or initial_head) above the crest "
+                              "and lets q follow the flow (a reservoir at that level)"),
 }
 
 WEIR_SCHEMA = {
@@ -79,38 +89,60 @@ WEIR_SCHEMA = {
     "weir_height": Key(None, float, **_POS, doc="weir height above the flume floor (m)"),
     "downstream_length": Key(1.0, float, **_POS,
                              doc="floor length downstream of the weir's downstream face (m)"),
+    "outlet_reach": Key(0.0, float, lo=0.0, hi=DOMAIN_MARGIN, hi_open=True,
+                        doc="fluid is deleted this far past the end of the floor (m), or "
+                            "below its level past its end; 0 = 2h (a longer reach lets the "
+                            "nappe over a short floor fall freely)"),
 }
 
 
 def upstream_reach(upstream, tank_length, reach_length, inflow_q, inflow_head, initial_head,
-                   crest_height, dx):
+                   crest_height, dx, inflow_level=0.0, inflow_control="discharge"):
     """Check the upstream keys; return ``(length, inflow)``: the length (m) of the tank, or of
     the reach (whole multiple of ``dx``) with its :class:`~sphillway.open_boundaries.Inflow`
-    (``None`` for a tank)."""
+    (``None`` for a tank).  ``inflow_level`` (m above the crest, with ``inflow_q``) sets the
+    buffer depth ``crest_height + inflow_level`` instead of the critical-flow head of
+    ``inflow_q`` (which lies below the level of a real weir with a discharge coefficient
+    under the ideal one, so that water would stand above the buffer and flow back over it).
+    ``inflow_control = "level"`` holds the buffer surface at ``inflow_head`` (or
+    ``initial_head``) above the crest and lets the discharge follow the flow
+    (:class:`~sphillway.open_boundaries.Inflow`)."""
     if upstream == "tank":
         if not tank_length > 0:
             raise CaseError(f"geometry.tank_length = {tank_length:g} is out of range; "
                             f"with geometry.upstream = 'tank' it is required and must be > 0 (m)")
         for key, value in (("reach_length", reach_length), ("inflow_q", inflow_q),
-                           ("inflow_head", inflow_head)):
+                           ("inflow_head", inflow_head), ("inflow_level", inflow_level)):
             if value != 0:
                 raise CaseError(f"geometry.{key} = {value:g} needs geometry.upstream = "
                                 f"'inflow' (it is 'tank'); leave it 0 for a tank")
+        if inflow_control != "discharge":
+            raise CaseError(f"geometry.inflow_control = {inflow_control!r} needs "
+                            f"geometry.upstream = 'inflow' (it is 'tank')")
         return tank_length, None
     if inflow_q > 0 and inflow_head > 0:
         raise CaseError(f"give geometry.inflow_q or geometry.inflow_head, not both "
                         f"(got {inflow_q:g} m²/s and {inflow_head:g} m)")
+    if inflow_control == "level" and (inflow_q > 0 or inflow_level > 0):
+        raise CaseError("geometry.inflow_control = 'level' holds the level at inflow_head (or "
+                        "initial_head) above the crest; leave geometry.inflow_q and "
+                        "geometry.inflow_level 0")
+    if inflow_level > 0 and not inflow_q > 0:
+        raise CaseError(f"geometry.inflow_level = {inflow_level:g} needs geometry.inflow_q > 0 "
+                        f"(with inflow_head the buffer depth is crest height + inflow_head)")
     length = reach_length if reach_length > 0 else 2.0 * (crest_height + initial_head)
     n_col = int(math.floor(length / dx + 1e-9))
     if n_col < 10:
         raise CaseError(f"geometry.reach_length = {length:g} m must be at least 10 "
                         f"particles.dx = {10 * dx:g} m")
     head = 0.0 if inflow_q > 0 else (inflow_head or initial_head)
-    if dx > (head or head_from_discharge(inflow_q, crest_height, GRAVITY)) / 3:
+    if dx > (head or inflow_level or head_from_discharge(inflow_q, crest_height, GRAVITY)) / 3:
         raise CaseError(f"particles.dx = {dx:g} is too coarse for the inflow head above the "
                         f"crest (geometry.inflow_q / inflow_head): dx must be at most head/3")
-    inflow = Inflow(x=-n_col * dx, z_bottom=0.0, q=inflow_q, head=head,
-                    crest_height=crest_height, key="geometry.inflow_q/inflow_head")
+    depth = crest_height + inflow_level if inflow_level > 0 else 0.0
+    inflow = Inflow(x=-n_col * dx, z_bottom=0.0, q=inflow_q, head=head, depth=depth,
+                    crest_height=crest_height, key="geometry.inflow_q/inflow_head",
+                    control=inflow_control)
     return n_col * dx, inflow
 
 
@@ -148,7 +180,8 @@ def tank_and_crest(tank_length, initial_head, crest_length, crest_height, upstre
 
 def hydraulic_layout(kind, verts, *, tank_length, initial_head, crest_length, crest_height,
                      dx, lattice, step_edges=(), chute_angle=0.0, h_s=0.0, l_s=0.0,
-                     step_inclination=0.0, meta=None, inflow=None, dimensions=()) -> Layout:
+                     step_inclination=0.0, meta=None, inflow=None, dimensions=(),
+                     outlet_reach=0.0) -> Layout:
     """The :class:`Layout` of a weir or spillway whose wall polyline is ``verts``: the tank
     (or, with an ``inflow``, the reach) ``-tank_length < x < 0`` filled at rest to
     ``crest_height + initial_head`` (rows rounded to the nearest ``dx``, columns aligned on the
@@ -175,9 +208,11 @@ def hydraulic_layout(kind, verts, *, tank_length, initial_head, crest_length, cr
     }
     top = surface
     if inflow is not None:  # the inflow level may lie above the initial one
-        head = inflow.head or head_from_discharge(inflow.q, crest_height, GRAVITY)
+        head = inflow.head or ((inflow.depth - crest_height) if inflow.depth > 0 else
+                               head_from_discharge(inflow.q, crest_height, GRAVITY))
         top = max(surface, crest_height + head)
-    spec = OpenBoundarySpec(inflow=inflow, outflow=Outflow(x=x_end, z=z_end, mode="delete"))
+    spec = OpenBoundarySpec(inflow=inflow, outflow=Outflow(x=x_end, z=z_end, mode="delete",
+                                                              reach=outlet_reach))
     off = 0.08 * (top - z_low)
     up = "reach" if inflow is not None else "tank"
     dims = [dimension((-n_col * dx if inflow is not None else -tank_length, z_low - off),
@@ -199,14 +234,15 @@ def hydraulic_layout(kind, verts, *, tank_length, initial_head, crest_length, cr
 
 def broad_crested_weir(tank_length, initial_head, weir_height, crest_length,
                        upstream_corner="sharp", corner_radius=0.0, downstream_length=1.0,
-                       upstream="tank", reach_length=0.0, inflow_q=0.0, inflow_head=0.0, *,
+                       upstream="tank", reach_length=0.0, inflow_q=0.0, inflow_head=0.0,
+                       inflow_level=0.0, inflow_control="discharge", outlet_reach=0.0, *,
                        dx, lattice="cartesian") -> Layout:
     """A broad-crested weir ``weir_height`` high and ``crest_length`` long (m) with a sharp or
     round upstream corner, an upstream tank ``tank_length`` long filled at rest to
     ``initial_head`` above the crest (or an inflow reach, ``upstream = "inflow"``), and a
     floor ``downstream_length`` long past the weir (coordinates in the module docstring)."""
     length, inflow = upstream_reach(upstream, tank_length, reach_length, inflow_q, inflow_head,
-                                    initial_head, weir_height, dx)
+                                    initial_head, weir_height, dx, inflow_level, inflow_control)
     verts = tank_and_crest(length, initial_head, crest_length, weir_height,
                            upstream_corner, corner_radius, dx, "weir_height", inflow)
     x_end = crest_length + downstream_length
@@ -216,4 +252,5 @@ def broad_crested_weir(tank_length, initial_head, weir_height, crest_length,
                       (0.0, -0.5 * off))]
     return hydraulic_layout("weir", verts, tank_length=length, initial_head=initial_head,
                             crest_length=crest_length, crest_height=weir_height, dx=dx,
-                            lattice=lattice, inflow=inflow, dimensions=dims)
+                            lattice=lattice, inflow=inflow, dimensions=dims,
+                            outlet_reach=outlet_reach)

@@ -356,8 +356,8 @@ def test_inflow_level_sets_the_buffer_depth_for_a_given_q():
 
 def test_level_controlled_inflow_follows_the_flow():
     """``inflow_control = "level"``: depth crest + inflow_head, the buffer velocity starts at
-    the critical-flow estimate and relaxes to the fluid velocity downstream of the inlet; the
-    particle count balance stays exact."""
+    the critical-flow estimate and follows the proportional-integral law on the level measured
+    downstream of the inlet; the particle count balance stays exact."""
     sim = _weir_sim(upstream="inflow", inflow_head=0.1, inflow_control="level",
                     reach_length=0.6)
     ob, pa = sim.open_boundaries, sim.particles
@@ -367,11 +367,13 @@ def test_level_controlled_inflow_follows_the_flow():
     assert "holding the level" in ob.describe()
     for _ in range(200):
         sim.step()
-    a, b = sphillway.open_boundaries.LEVEL_BAND
-    sel = (pa.kind == FLUID) & (pa.x >= ob.x_in + a * ob.dx) & (pa.x < ob.x_in + b * ob.dx)
-    # the reach starts at rest: the buffer has slowed down towards the fluid there
-    assert 0.0 <= ob.u_in < u0
-    assert abs(ob.u_in - pa.u[sel].mean()) < 0.5 * u0
+    pa = sim.particles
+    h_m = ob._column_depth(pa, ob.x_in + sphillway.open_boundaries.LEVEL_PROBE * ob.dx)
+    assert abs(h_m - ob.depth) < 0.1 * ob.depth and abs(ob.level - ob.depth) < 0.1 * ob.depth
+    gain = math.sqrt(G / ob.depth_volume)
+    assert ob.u_in == pytest.approx(max(0.0, ob.u_integral + gain * (ob.depth_volume - ob.level)),
+                                    rel=1e-12)
+    assert ob.u_in != u0  # it has reacted to the flow
     buf = pa.kind == BUFFER
     assert np.allclose(pa.u[buf & (pa.x < ob.x_in)], ob.u_in)
     sim.check()

@@ -91,17 +91,18 @@ from .particles import BUFFER, FLUID, WALL
 __all__ = ["Inflow", "Outflow", "OpenBoundarySpec", "OpenBoundaries", "buffer_layers",
            "discharge_from_head", "head_from_discharge", "MAX_BUFFER_LAYERS",
            "floor_beyond_buffer", "OUTFLOW_MODES", "INFLOW_CONTROLS", "LEVEL_RELAXATION",
-           "LEVEL_BAND"]
+           "LEVEL_INTEGRAL", "LEVEL_PROBE"]
 
 #: most buffer layers any smoothing length allowed by the case file needs
 #: (``physics.coef_h <= 2``: ``2h/dx <= 5.66``)
 MAX_BUFFER_LAYERS = 8
 OUTFLOW_MODES = ("delete", "buffer")
 INFLOW_CONTROLS = ("discharge", "level")
-#: ``control = "level"``: relaxation time (s) of the buffer velocity to the measured one, and
-#: the band ``[x_in + a dx, x_in + b dx]`` where the fluid velocity is measured
+#: ``control = "level"``: filter time (s) of the measured level, integral time (s) of the
+#: level controller, and the distance (in dx) past the inlet line where the level is measured
 LEVEL_RELAXATION = 0.05
-LEVEL_BAND = (2.0, 6.0)
+LEVEL_INTEGRAL = 0.5
+LEVEL_PROBE = 12.0
 
 
 def buffer_layers(h: float, dx: float) -> int:
@@ -167,11 +168,17 @@ class Inflow:
     then :func:`head_from_discharge`).
 
     ``control = "discharge"`` (default) injects ``q``.  ``control = "level"`` holds the
-    buffer depth and lets the discharge follow the flow, like a reservoir at that level: the
-    buffer velocity relaxes (time constant :data:`LEVEL_RELAXATION`) to the mean velocity of
-    the fluid in a band just downstream of the inlet (:data:`LEVEL_BAND`, a zero-gradient
-    velocity), starting at the velocity of ``q`` (:meth:`resolve`: the critical-flow
-    estimate of ``head``); ``q`` is then only that estimate.  The storage of the reach then no longer has to fill to
+    level of the reach near the inlet at the buffer depth ``d_r`` and lets the discharge
+    follow the flow, like a reservoir at that level: the depth ``h_m`` of the fluid is
+    measured :data:`LEVEL_PROBE` ``dx`` downstream of the inlet line (fluid volume ``m/ρ``
+    per unit length under a smooth window 8 ``dx`` wide, filtered with the time constant
+    :data:`LEVEL_RELAXATION`), and the buffer velocity follows a proportional-integral law
+    on the level error ``e = d_r - h_m``,
+    ``U = U_I + sqrt(g/d_r) e``, ``dU_I/dt = sqrt(g/d_r) e / T_I`` (:data:`LEVEL_INTEGRAL`,
+    ``U >= 0``).  The proportional gain is the long-wave impedance of a reservoir connection
+    (a rise ``e`` carries ``sqrt(g d_r) e`` of discharge); the integral removes the offset.
+    ``U_I`` starts at the velocity of ``q`` (:meth:`resolve`: the critical-flow estimate of
+    ``head``); ``q`` is then only that estimate.  The storage of the reach then no longer has to fill to
     the level the downstream control sets, so a weir or spillway fed this way settles in
     about the time of a few gravity-wave crossings of the reach."""
 
@@ -299,6 +306,8 @@ class OpenBoundaries:
             self.depth_volume = self.n_lanes * volume / k.dx
             self.control = inf.control
             self.u_in = q / self.depth_volume  # level control: the critical-flow estimate
+            self.u_integral = self.u_in  # level control: integral part and filtered level
+            self.level = self.depth_volume
             self.froude = q / self.depth_volume / math.sqrt(k.gravity * self.depth) if k.gravity > 0 \
                 else math.inf
             i = np.arange(self.layers)
@@ -337,7 +346,8 @@ class OpenBoundaries:
         self._dynamic_walls = bool(np.any(pa.kind == WALL))
 
     #: what changes during a run (checkpoints store and restore it)
-    _STATE = ("n_in", "n_out", "n_out_inlet", "n_initial", "h_out", "u_mean_out", "u_out", "u_in",
+    _STATE = ("n_in", "n_out", "n_out_inlet", "n_initial", "h_out", "u_mean_out", "u_out",
+              "u_in", "u_integral", "level",
               "lane_front")
 
     def get_state(self) -> dict:
@@ -408,16 +418,28 @@ class OpenBoundaries:
         return max(u, 0.1 * self.u_in)
 
     def _follow_flow(self, sim):
-        """``control = "level"``: relax the buffer velocity to the mean velocity of the fluid
-        in the band :data:`LEVEL_BAND` downstream of the inlet (never below 0)."""
-        pa = sim.particles
-        a, b = LEVEL_BAND
-        sel = (pa.kind == FLUID) & (pa.x >= self.x_in + a * self.dx) & (pa.x < self.x_in + b * self.dx)
-        if not sel.any() or not sim.dt > 0:
+        """``control = "level"``: the proportional-integral level law of :class:`Inflow`."""
+        dt = sim.dt
+        if not dt > 0:
             return
-        u = float(pa.u[sel].mean())
-        r = min(1.0, sim.dt / LEVEL_RELAXATION)
-        self.u_in = max(0.0, self.u_in + r * (u - self.u_in))
+        h_m = self._column_depth(sim.particles, self.x_in + LEVEL_PROBE * self.dx)
+        self.level += min(1.0, dt / LEVEL_RELAXATION) * (h_m - self.level)
+        gain = math.sqrt(self._k.gravity / self.depth_volume)
+        e = self.depth_volume - self.level
+        self.u_integral = max(0.0, self.u_integral + dt / LEVEL_INTEGRAL * gain * e)
+        self.u_in = max(0.0, self.u_integral + gain * e)
+
+    def _column_depth(self, pa, xc, width=4.0):
+        """Depth (m) of the fluid at ``xc``: volume ``m/ρ`` per unit length under the 1-D
+        cubic B-spline window of half-support ``2 width dx`` (a partition of unity on any
+        lattice of spacing ``dx``, so that it does not jump as columns cross it)."""
+        s = width * self.dx
+        near = np.flatnonzero((pa.kind == FLUID) & (np.abs(pa.x - xc) < 2.0 * s))
+        if len(near) == 0:
+            return 0.0
+        r = np.abs(pa.x[near] - xc) / s
+        w1 = np.where(r < 1.0, 2.0 / 3.0 - r * r + 0.5 * r ** 3, (2.0 - r) ** 3 / 6.0)
+        return float((pa.mass[near] / pa.rho[near] * w1).sum() / s)
 
     def _set_levels(self, sim, idx):
         """Copy the state of particles ``idx`` into the integrator's time levels."""

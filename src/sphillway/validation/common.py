@@ -1,0 +1,145 @@
+"""Shared parts of the validation cases: numerical schemes, running a case, frame windows.
+
+A *scheme* is a named set of ``[physics]`` (and ``[particles]``) options, so that the same
+case can be run with the study's choice, with the recommended modern choice, or with any
+variant of the sensitivity analysis (:data:`SCHEMES`).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import time
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from ..case import Case
+from ..simulation import Simulation, SimulationError
+
+__all__ = ["SCHEMES", "DEFAULT_SCHEME", "scheme_options", "read_data", "run_case",
+           "frame_window", "write_json", "write_csv", "jsonable"]
+
+#: Named numerical schemes: ``particles`` and ``physics`` options laid over the defaults
+#: (SPEC §1).  ``study`` is the 2013 study's final choice (kernel correction + Riemann
+#: solver, repulsive walls, Verlet, laminar + SPS); the others are the variants of its
+#: sensitivity analysis (``data/hager_schwalt_1994_techniques.csv``) and modern options.
+SCHEMES: dict[str, dict] = {
+    "cartesian_repulsive": {"physics": {}},
+    "staggered": {"particles": {"lattice": "staggered"}, "physics": {}},
+    "dynamic": {"physics": {"boundary": "dynamic"}},
+    "kernel_correction": {"physics": {"kernel_correction": "kernel"}},
+    "kernel_gradient_correction": {"physics": {"kernel_correction": "gradient"}},
+    "shepard": {"physics": {"density_filter": "shepard"}},
+    "mls": {"physics": {"density_filter": "mls"}},
+    "riemann": {"physics": {"density_filter": "riemann"}},
+    "kernel_correction+riemann": {"physics": {"kernel_correction": "kernel",
+                                              "density_filter": "riemann"}},
+    "delta": {"physics": {"density_filter": "delta"}},
+    "delta_fourtakas": {"physics": {"density_filter": "delta_fourtakas"}},
+    "kernel_correction+delta_fourtakas": {"physics": {"kernel_correction": "kernel",
+                                                      "density_filter": "delta_fourtakas"}},
+    "mdbc+delta_fourtakas": {"physics": {"boundary": "mdbc",
+                                         "density_filter": "delta_fourtakas"}},
+    "artificial+delta_fourtakas": {"physics": {"viscosity": "artificial", "alpha": 0.02,
+                                               "density_filter": "delta_fourtakas"}},
+    # DualSPHysics 2D defaults (as benchmarks/bench_step.py): Wendland, h = sqrt(2) dx,
+    # artificial viscosity 0.02, Fourtakas delta-SPH 0.1, one row of dynamic walls
+    "dualsphysics": {"physics": {"kernel": "wendland", "coef_h": 1.0, "viscosity": "artificial",
+                                 "alpha": 0.02, "boundary": "dynamic", "wall_rows": 1,
+                                 "density_filter": "delta_fourtakas", "delta": 0.1,
+                                 "n_verlet": 40}},
+}
+SCHEMES["study"] = SCHEMES["kernel_correction+riemann"]
+
+#: the scheme the validation runs use unless told otherwise (chosen in docs/validation.md):
+#: Fourtakas δ-SPH with the defaults otherwise (cubic spline, laminar + SPS, repulsive walls,
+#: Verlet, Cartesian lattice)
+DEFAULT_SCHEME = "delta_fourtakas"
+
+
+def scheme_options(scheme) -> dict:
+    """``{"particles": {...}, "physics": {...}}`` of a scheme name or of a dict of that form
+    (returned as a copy)."""
+    if isinstance(scheme, str):
+        try:
+            scheme = SCHEMES[scheme]
+        except KeyError:
+            raise ValueError(f"scheme {scheme!r} unknown; allowed: {', '.join(SCHEMES)}") from None
+    return {"particles": dict(scheme.get("particles", {})),
+            "physics": dict(scheme.get("physics", {}))}
+
+
+def read_data(name) -> list[dict]:
+    """Rows of ``data/<name>`` (the package's CSV copies of SPEC's data), numbers as floats."""
+    text = resources.files("sphillway").joinpath(f"data/{name}").read_text()
+    rows = csv.DictReader(line for line in text.splitlines() if not line.startswith("#"))
+    return [{k: float(v) for k, v in row.items()} for row in rows]
+
+
+def run_case(case: Case, path, log=None) -> dict:
+    """Run ``case`` to its ``t_end`` writing ``path`` (overwritten); returns the run's
+    ``wall_s`` (wall-clock seconds, compilation included), ``steps``, ``t`` reached,
+    ``particles`` at the end, the inflow/outflow counts and ``error`` (the
+    :class:`SimulationError` message, or ``""``).  A run stopped by the guard keeps the
+    frames saved until then."""
+    t0 = time.perf_counter()
+    sim = Simulation(case)
+    n0 = sim.particles.n
+    error = ""
+    try:
+        sim.run(output=str(path), overwrite=True, progress=False, log=log, checkpoint=False)
+    except SimulationError as exc:
+        error = str(exc)
+    ob = sim.open_boundaries
+    return {"wall_s": time.perf_counter() - t0, "steps": sim.step_count, "t": sim.time,
+            "particles_initial": n0, "particles": sim.particles.n,
+            "n_in": ob.n_in if ob else 0, "n_out": ob.n_out if ob else 0,
+            "n_out_inlet": ob.n_out_inlet if ob else 0, "error": error}
+
+
+def frame_window(path, t_from, t_to=math.inf):
+    """Indices of the frames of ``path`` with ``t_from <= time <= t_to`` (s)."""
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        names = sorted(f["frames"].keys())
+        times = [float(f["frames"][n].attrs["time"]) for n in names]
+    return [i for i, t in enumerate(times) if t_from - 1e-9 <= t <= t_to + 1e-9]
+
+
+def jsonable(v):
+    """``v`` with NumPy scalars/arrays as plain Python and non-finite floats as ``None``."""
+    if isinstance(v, dict):
+        return {str(k): jsonable(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple, np.ndarray)):
+        return [jsonable(x) for x in v]
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    if isinstance(v, np.integer):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        return None if not math.isfinite(v) else float(v)
+    return v
+
+
+def write_json(path, data) -> Path:
+    path = Path(path)
+    path.write_text(json.dumps(jsonable(data), indent=1))
+    return path
+
+
+def write_csv(path, rows: list[dict]) -> Path:
+    """``rows`` (dicts with the same keys) as CSV; non-finite floats as empty cells."""
+    path = Path(path)
+    names = list(rows[0]) if rows else []
+    with open(path, "w", newline="") as fh:
+        wr = csv.writer(fh)
+        wr.writerow(names)
+        for r in rows:
+            wr.writerow(["" if isinstance(r[n], float) and not math.isfinite(r[n])
+                         else (f"{r[n]:.6g}" if isinstance(r[n], float) else r[n])
+                         for n in names])
+    return path

@@ -1,0 +1,173 @@
+"""Stepped spillway of Meireles & Matos (2009): steady skimming flow and its analysis.
+
+The spillway (preset ``meireles_matos_2009``: broad-crested weir 0.5 m high and long with a
+round upstream corner, ten steps 0.05 m x 0.10 m, 1V:2H) is fed through a short upstream
+reach by an inflow buffer (``geometry.upstream = "inflow"``) at one of the four measured
+discharges (``data/meireles_matos_2009.csv``).  Time-averaged over the last frames of a
+steady run (:mod:`sphillway.analysis`):
+
+* the depth at the critical section on the crest (colour function, the section between ½
+  and ⅔ of the crest whose Froude number is closest to 1) against ``h_c = (q²/g)^(1/3)``
+  of the measured ``q``, and the crest discharge;
+* at every step edge: the clear-water depth ``d(L)``, the boundary layer ``δ(L)``
+  (``0.99 V_max``), the power-law exponent ``N``, ``α`` and the relative energy loss
+  ``ΔH/H_o`` (:func:`~sphillway.analysis.step_edge_analysis`);
+* the inception point ``L_i``, ``d_i`` where ``δ`` meets ``d``, against Meireles & Matos's
+  ``L_i/K_s = 5.25 F*^0.95`` and ``d_i/K_s = 0.28 F*^0.68`` (the CSV's ``L_i_exp_m``,
+  ``d_i_exp_m``); ``d(L)`` upstream of inception against
+  ``d/d_i = 0.971 + 0.891 exp(-3.41 L/L_i)``; the slope ``A`` of ``ΔH/H_o = A L/L_i``.
+
+Coordinates as in :mod:`sphillway.geometry.spillway`: crest from ``x = 0`` to ``0.5`` m at
+``z = 0.5`` m, step edges at ``(0.5 + 0.1 k, 0.5 - 0.05 k)``, ``L`` along the pseudo-bottom
+from the crest edge.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .. import hydraulics as hy
+from ..analysis import (Sampler, critical_section, read_output, step_edge_analysis,
+                        upstream_head)
+from ..case import Case
+from ..open_boundaries import head_from_discharge
+from .common import DEFAULT_SCHEME, frame_window, read_data, run_case, scheme_options, write_json
+
+__all__ = ["SPILLWAY_HEIGHT", "H_S", "L_S", "THETA", "measured", "spillway_case",
+           "analyse_spillway", "run_spillway", "STEADY_DEFAULTS"]
+
+SPILLWAY_HEIGHT = 0.5  # m (crest elevation above the floor)
+H_S, L_S = 0.05, 0.10  # step height and length (m)
+THETA = math.atan2(H_S, L_S)  # chute angle (rad)
+G = hy.G
+
+#: run length, averaging window (s), reach and apron lengths (m) of a steady run
+STEADY_DEFAULTS = {"t_end": 6.0, "window": 2.0, "output_interval": 0.05,
+                   "reach_length": 0.8, "apron_length": 0.1, "level_factor": 1.05,
+                   "control": "level"}
+
+
+def measured():
+    """The four discharges of Meireles & Matos (2009) as a list of dicts (SI units):
+    ``h_c_m, hc_over_hs, q_exp_m2s, d_i_exp_m, L_i_exp_m`` and the 2013 study's values
+    (``q_sph_2013``, ``d_i_sph_2013``, ``L_i_sph_2013``, ``err_q_dx_*`` in %)."""
+    return read_data("meireles_matos_2009.csv")
+
+
+def spillway_case(q, dx, scheme=DEFAULT_SCHEME, *, control=None, t_end=None,
+                  output_interval=None, reach_length=None, apron_length=None, level=None,
+                  coef_c=10.0, threads=0, path="spillway.h5", physics=None) -> Case:
+    """Steady-run case for the unit discharge ``q`` (m²/s): the buffer holds the level
+    ``level`` m above the crest (``control = "level"``, the discharge follows; default level
+    1.05 times the critical-flow head of ``q``,
+    :func:`~sphillway.open_boundaries.head_from_discharge`, for a round-nosed broad crest
+    passing about 7 % less than ideal critical flow), or injects ``q`` with its surface
+    there (``"discharge"``); the reach starts at rest at that level.  A short apron (0.1 m):
+    the flow past the last step edge does not act on the chute.  ``coef_c = 10`` gives
+    ``c0 ≈ 25 m/s``, 8 times the fastest chute velocity (~3 m/s)."""
+    d = STEADY_DEFAULTS
+    level = level or d["level_factor"] * head_from_discharge(q, SPILLWAY_HEIGHT, G)
+    control = control or d["control"]
+    inflow = ({"inflow_control": "level", "inflow_head": level} if control == "level"
+              else {"inflow_q": q, "inflow_level": level})
+    opts = scheme_options(scheme)
+    return Case.from_dict({
+        "case": {"kind": "meireles_matos_2009",
+                 "name": f"Meireles & Matos spillway, q = {q:.5g} m2/s"},
+        "geometry": {"upstream": "inflow", "reach_length": reach_length or d["reach_length"],
+                     **inflow, "initial_head": level,
+                     "apron_length": apron_length or d["apron_length"]},
+        "particles": {"dx": dx, **opts["particles"]},
+        "physics": {"coef_c": coef_c, **opts["physics"], **(physics or {})},
+        "run": {"t_end": t_end or d["t_end"],
+                "output_interval": output_interval or d["output_interval"],
+                "threads": threads},
+        "output": {"path": str(path)},
+    })
+
+
+def analyse_spillway(path, t_from, t_to=math.inf, q_ref=None, *, tolerance=None):
+    """Time-averaged spillway hydraulics of the frames with ``t_from <= t <= t_to`` (s).
+
+    ``q_ref`` the measured discharge (m²/s) for the reference values (default: the
+    simulated crest discharge).  Returns a dict (SI units, errors relative, not %):
+    ``q`` (critical section), ``depth_critical`` and ``h_c_ref = (q_ref²/g)^(1/3)`` with
+    ``depth_error``; ``H_o``; ``steps`` (the step-edge table); ``L_i``, ``d_i`` against
+    ``L_i_ref``, ``d_i_ref`` (Meireles & Matos's relations at ``q_ref``) with ``L_i_error``,
+    ``d_i_error``; ``d_ratio``, ``d_ratio_ref`` (``d/d_i`` at the edges upstream of the
+    inception point, simulated and from the relation with the simulated ``L_i``) and
+    ``d_error_max`` (the largest ``|d/d_ref - 1|`` there, ``d_ref`` from the relation with
+    the reference ``L_i``, ``d_i``); ``N`` (per edge up to inception) and ``N_mean``;
+    ``A``, ``A_r``."""
+    idx = frame_window(path, t_from, t_to)
+    if not idx:
+        raise ValueError(f"{path}: no frame between t = {t_from} and {t_to} s")
+    out = read_output(path, frames=idx)
+    geo, frames, dx = out.geometry, out.frames, out.dx
+    sampler = Sampler(out.h, out.mass, out.rho0, out.kernel)
+    cs = critical_section(frames, geo, sampler, dx)
+    uh = upstream_head(frames, geo, sampler, dx)
+    steps, _ = step_edge_analysis(frames, geo, sampler, dx, uh["H_o"], tolerance=tolerance)
+    q = cs["q"]
+    q_ref = q if q_ref is None else q_ref
+    h_c_ref = hy.critical_depth(q_ref)
+    L_i_ref = float(hy.inception_length_meireles_matos_2009(q_ref, THETA, H_S))
+    d_i_ref = float(hy.inception_depth_meireles_matos_2009(q_ref, THETA, H_S))
+    L, d = np.array(steps["L"]), np.array(steps["d"])
+    L_i, d_i = steps["L_i"], steps["d_i"]
+    up = L <= (L_i if math.isfinite(L_i) else L[-1]) + 1e-12
+    d_ref = d_i_ref * hy.depth_ratio_meireles_matos_2009(L, L_i_ref)
+    d_err = np.abs(d / d_ref - 1.0)
+    N = np.array(steps["N"])
+    res = {
+        "path": str(path), "dx": dx, "t_from": frames[0].time, "t_to": frames[-1].time,
+        "n_frames": len(frames), "q": q, "q_ref": q_ref, "q_error": q / q_ref - 1.0,
+        "depth_critical": cs["depth_critical"], "h_c_ref": h_c_ref,
+        "depth_error": cs["depth_critical"] / h_c_ref - 1.0,
+        "depth_sections": cs["depth_sections"], "froude_sections": cs["froude_sections"],
+        "x_critical": cs["x_critical"], "H_o": uh["H_o"], "h_o": uh["h_o"],
+        "L_i": L_i, "d_i": d_i, "L_i_ref": L_i_ref, "d_i_ref": d_i_ref,
+        "L_i_error": L_i / L_i_ref - 1.0 if math.isfinite(L_i) else math.nan,
+        "d_i_error": d_i / d_i_ref - 1.0 if math.isfinite(d_i) else math.nan,
+        "d_ref": d_ref.tolist(), "d_error_max": float(np.max(d_err[up])) if up.any() else math.nan,
+        "d_ratio": (d / d_i).tolist() if math.isfinite(d_i) else [math.nan] * d.size,
+        "N": N.tolist(),
+        "N_mean": float(np.nanmean(N[up])) if np.isfinite(N[up]).any() else math.nan,
+        "A": steps["A"], "A_r": steps["A_r"], "steps": steps,
+        "critical_section": cs, "upstream_head": uh,
+    }
+    return res
+
+
+def run_spillway(q, dx, out_dir, scheme=DEFAULT_SCHEME, *, window=None, log=None, name=None,
+                 q_ref=None, **case_kw) -> dict:
+    """Build (:func:`spillway_case`), run and analyse one steady spillway case for ``q``;
+    writes ``out_dir/<name>.h5`` and ``.json``.  ``q_ref``, the discharge of the reference
+    values: by default ``q`` with the discharge-controlled inflow and the simulated crest
+    discharge with the level-controlled one (the relations are functions of ``q``)."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    name = name or f"spillway_q{q:.4f}_dx{dx:g}"
+    h5 = out_dir / f"{name}.h5"
+    case = spillway_case(q, dx, scheme, path=h5, **case_kw)
+    run = run_case(case, h5, log=log)
+    window = STEADY_DEFAULTS["window"] if window is None else window
+    t_end = case.run["t_end"]
+    res = {"name": name, "q_target": q, "control": case.geometry["inflow_control"], "dx": dx,
+           "scheme": scheme if isinstance(scheme, str) else "custom",
+           "physics": case.physics, "geometry": case.geometry, "run": run}
+    res["failed"] = bool(run["error"]) or run["t"] < t_end - 1e-9
+    t_last = run["t"] if res["failed"] else t_end
+    if t_last > window:
+        try:
+            if q_ref is None and res["control"] == "discharge":
+                q_ref = q
+            res.update(analyse_spillway(h5, t_last - window, q_ref=q_ref))
+        except (ValueError, KeyError):
+            if not res["failed"]:
+                raise
+    write_json(out_dir / f"{name}.json", res)
+    return res

@@ -1,0 +1,74 @@
+"""The validation helpers without running a simulation: data, interpolation, case building."""
+
+import math
+
+import numpy as np
+import pytest
+
+import sphillway
+from sphillway.validation import SCHEMES, hager_schwalt as hs, meireles_matos as mm
+
+G = 9.81
+
+
+def test_hager_schwalt_data_and_log_log_interpolation():
+    """q_exp(H_o) passes through Hager & Schwalt's six points and is a power law between
+    neighbours (straight in log-log); the study's errors are all negative (SPEC §5)."""
+    H, q, study = hs.measured()
+    assert len(H) == 6 and np.all(np.diff(H) > 0)
+    assert np.allclose(hs.experimental_discharge(H), q, rtol=1e-12)
+    Hm = math.sqrt(H[2] * H[3])  # geometric midpoint: log-log midpoint of q
+    assert hs.experimental_discharge(Hm) == pytest.approx(math.sqrt(q[2] * q[3]), rel=1e-12)
+    # beyond the range: the end segments extended
+    b = math.log(q[1] / q[0]) / math.log(H[1] / H[0])
+    assert hs.experimental_discharge(H[0] / 2) == pytest.approx(q[0] * 0.5 ** b, rel=1e-12)
+    assert set(study) == {0.003, 0.005, 0.0075, 0.01}
+    assert np.all(study[0.01] < 0) and study[0.01].min() == pytest.approx(-12.81)
+
+
+def test_approach_level_solves_the_total_head():
+    for H, q in zip(*hs.measured()[:2]):
+        h = hs.approach_level(q, H)
+        v = q / (hs.WEIR_HEIGHT + h)
+        assert h + v * v / (2 * G) == pytest.approx(H, rel=1e-12) and h < H
+
+
+@pytest.mark.parametrize("control", ["level", "discharge"])
+def test_weir_case_holds_the_measured_level(control, tmp_path):
+    H = 0.1392
+    case = hs.weir_case(H, 0.01, control=control, path=tmp_path / "w.h5")
+    g = case.geometry
+    h_o = hs.approach_level(hs.experimental_discharge(H), H)
+    assert g["upstream"] == "inflow" and g["inflow_control"] == control
+    assert g["initial_head"] == pytest.approx(h_o)
+    if control == "level":
+        assert g["inflow_head"] == pytest.approx(h_o) and g["inflow_q"] == 0
+    else:
+        assert g["inflow_q"] == pytest.approx(0.07518) and g["inflow_level"] == pytest.approx(h_o)
+    assert g["reach_length"] >= hs.UPSTREAM_SECTION * H + 0.4 - 1e-12
+    assert case.physics["density_filter"] == "delta_fourtakas"  # the default scheme
+    sim = sphillway.Simulation(case)
+    # the upstream section lies in the reach, 0.4 m (less the rounding of the reach to whole
+    # dx) or more past the inflow buffer
+    assert sim.open_boundaries.x_in + 0.4 - 0.01 <= hs.upstream_section(H) < 0
+
+
+@pytest.mark.parametrize("name", sorted(SCHEMES))
+def test_every_scheme_makes_a_valid_case(name, tmp_path):
+    hs.weir_case(0.0607, 0.02, name, path=tmp_path / "w.h5")
+
+
+def test_meireles_matos_data_and_case(tmp_path):
+    rows = mm.measured()
+    assert [r["hc_over_hs"] for r in rows] == [1.27, 1.44, 1.59, 1.74]
+    theta = math.atan(0.5)
+    for r in rows:  # the CSV's d_i, L_i are the relations of Meireles & Matos at q_exp
+        q = r["q_exp_m2s"]
+        assert sphillway.hydraulics.inception_length_meireles_matos_2009(q, theta, 0.05) == \
+            pytest.approx(r["L_i_exp_m"], rel=0.02)
+        assert sphillway.hydraulics.inception_depth_meireles_matos_2009(q, theta, 0.05) == \
+            pytest.approx(r["d_i_exp_m"], rel=0.02)
+    case = mm.spillway_case(0.05, 0.01, path=tmp_path / "s.h5")
+    assert case.geometry["inflow_control"] == "level" and case.geometry["apron_length"] == 0.1
+    sim = sphillway.Simulation(case)
+    assert sim.layout.hydraulic["kind"] == "stepped_spillway"

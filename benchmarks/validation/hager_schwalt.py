@@ -64,13 +64,18 @@ def figure(results, study, path):
     fig, ax = plt.subplots(2, 2, figsize=(12, 8))
     a = ax[0, 0]
     dxs = sorted({r["dx"] for r in results}, reverse=True)
-    for i, dx in enumerate(dxs):
-        rs = sorted([r for r in results if r["dx"] == dx and "error" in r], key=lambda r: r["H_o_exp"])
-        c = f"C{i}"
+    groups = sorted({(r["dx"], r["scheme"]) for r in results}, key=lambda k: (-k[0], k[1]))
+    many = len({k[1] for k in groups}) > 1
+    for i, (dx, scheme) in enumerate(groups):
+        rs = sorted([r for r in results if (r["dx"], r["scheme"]) == (dx, scheme) and "error" in r],
+                    key=lambda r: r["H_o_exp"])
+        c = f"C{i % 10}"
         a.plot([r["H_o"] for r in rs], [100 * r["error"] for r in rs], "o-", color=c,
-               label=f"sphillway dx = {dx:g} m")
+               label=f"sphillway dx = {dx:g} m" + (f", {scheme}" if many else ""))
+    for i, dx in enumerate(dxs):
         if dx in study:
-            a.plot(H, study[dx], "x--", color=c, label=f"2013 study dx = {dx:g} m")
+            a.plot(H, study[dx], "x--", color="0.4" if many else f"C{i}",
+                   label=f"2013 study dx = {dx:g} m")
     a.axhline(0, color="k", lw=0.6)
     for b in (-8, 8, -3, 3):
         a.axhline(b, color="0.7", lw=0.6, ls=":")

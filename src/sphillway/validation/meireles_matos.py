@@ -94,8 +94,10 @@ def analyse_spillway(path, t_from, t_to=math.inf, q_ref=None, *, tolerance=None)
 
     ``q_ref`` the measured discharge (m²/s) for the reference values (default: the
     simulated crest discharge).  Returns a dict (SI units, errors relative, not %):
-    ``q`` (critical section), ``depth_critical`` and ``h_c_ref = (q_ref²/g)^(1/3)`` with
-    ``depth_error``; ``H_o``; ``steps`` (the step-edge table); ``L_i``, ``d_i`` against
+    ``q`` (critical section), ``depth_critical`` (at the section of Froude number closest
+    to 1) and ``h_c_ref = (q_ref²/g)^(1/3)`` with ``depth_error``, ``depth_band`` (mean
+    depth of the five sections between ½ and ⅔ of the crest) with ``depth_band_error``;
+    ``H_o``; ``steps`` (the step-edge table); ``L_i``, ``d_i`` against
     ``L_i_ref``, ``d_i_ref`` (Meireles & Matos's relations at ``q_ref``) with ``L_i_error``,
     ``d_i_error``; ``d_ratio``, ``d_ratio_ref`` (``d/d_i`` at the edges upstream of the
     inception point, simulated and from the relation with the simulated ``L_i``) and
@@ -127,6 +129,8 @@ def analyse_spillway(path, t_from, t_to=math.inf, q_ref=None, *, tolerance=None)
         "n_frames": len(frames), "q": q, "q_ref": q_ref, "q_error": q / q_ref - 1.0,
         "depth_critical": cs["depth_critical"], "h_c_ref": h_c_ref,
         "depth_error": cs["depth_critical"] / h_c_ref - 1.0,
+        "depth_band": float(np.mean(cs["depth_sections"])),
+        "depth_band_error": float(np.mean(cs["depth_sections"])) / h_c_ref - 1.0,
         "depth_sections": cs["depth_sections"], "froude_sections": cs["froude_sections"],
         "x_critical": cs["x_critical"], "H_o": uh["H_o"], "h_o": uh["h_o"],
         "L_i": L_i, "d_i": d_i, "L_i_ref": L_i_ref, "d_i_ref": d_i_ref,

@@ -1,0 +1,52 @@
+"""Validation: the broad-crested weir of Hager & Schwalt (1994) at dx = 0.01 m (issue 7).
+
+Reference: Hager & Schwalt's measured unit discharge q_exp(H_o) (``data/hager_schwalt_1994.csv``,
+interpolated log-log).  Each run holds the measured upstream level in an inflow reach
+(``sphillway.validation.hager_schwalt``, level-controlled inflow), runs 6 s and averages the
+last 2 s; the discharge through the critical section is compared with q_exp at the simulated
+upstream head.  The 2013 study got -9.0 to -12.8 % at dx = 0.01 m.
+
+Budget: the three heads below (the smallest, a middle and the largest of the six) take about
+8 minutes on 2 idle cores; all six would take about 15, too much beside the spillway tests
+in the 20 minutes of tests/validation (docs/validation.md has all six, from
+``benchmarks/validation/hager_schwalt.py``).  Measured with these settings (2 threads):
++0.7 % (0.0607 m), +6.7 % (0.1392 m), +4.2 % (0.2047 m).
+"""
+
+import math
+
+import pytest
+
+from sphillway.validation import hager_schwalt as hs
+
+pytestmark = pytest.mark.slow
+
+DX = 0.01
+#: the subset run here: both ends of Hager & Schwalt's range and the middle
+HEADS = (0.0607, 0.1392, 0.2047)
+SCHEME = "delta_fourtakas"
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    out = tmp_path_factory.mktemp("hager_schwalt")
+    return {H: hs.run_weir(H, DX, out, SCHEME, threads=2) for H in HEADS}
+
+
+@pytest.mark.parametrize("H_o", HEADS)
+def test_weir_run_is_steady_and_conserves_mass(runs, H_o):
+    """The run finishes (no guard stop), the upstream head varies by under 2 % (std) over
+    the averaging window, and it lies within 15 % of the measured head held at the inlet."""
+    r = runs[H_o]
+    assert not r["failed"], r["run"]["error"]
+    assert r["H_std"] < 0.02
+    assert abs(r["H_o"] / H_o - 1) < 0.15
+
+
+@pytest.mark.parametrize("H_o", HEADS)
+def test_discharge_error_within_8_percent(runs, H_o):
+    """Issue 7 acceptance at dx = 0.01 m: |q - q_exp(H_o,sim)| / q_exp(H_o,sim) < 8 %
+    (Hager & Schwalt 1994; the 2013 study: -9.0 to -12.8 %)."""
+    r = runs[H_o]
+    assert math.isfinite(r["error"])
+    assert abs(r["error"]) < 0.08, f"error {100 * r['error']:+.1f} % at H_o = {r['H_o']:.4f} m"

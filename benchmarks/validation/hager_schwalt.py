@@ -127,6 +127,8 @@ def main(argv=None):
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "validation"))
     ap.add_argument("--keep", action="store_true", help="keep the run files (.h5)")
     ap.add_argument("--rerun", action="store_true")
+    ap.add_argument("--report-only", action="store_true",
+                    help="run nothing: rewrite the CSV and figure from the JSON")
     ap.add_argument("--import", dest="imports", nargs="*", default=[],
                     help="add results written by sphillway.validation.hager_schwalt.run_weir "
                          "(its JSON files) instead of running them again")
@@ -139,15 +141,14 @@ def main(argv=None):
     _, _, study = hs.measured()
     for path in args.imports:
         res = json.loads(Path(path).read_text())
-        res.setdefault("geometry_t_end", res["run"]["t"])
+        res.setdefault("geometry_t_end", round(res["run"]["t"], 3))
         results = [r for r in results if (r["dx"], r["H_o_exp"], r["scheme"]) !=
                    (res["dx"], res["H_o_exp"], res["scheme"])] + [res]
         print(f"imported {path}")
-    for dx in args.dx:
+    for dx in ([] if args.report_only else args.dx):
         for H in args.heads:
-            key = (dx, H, args.scheme, args.t_end)
-            old = [r for r in results if (r["dx"], r["H_o_exp"], r["scheme"],
-                                          r["geometry_t_end"]) == key]
+            old = [r for r in results if (r["dx"], r["H_o_exp"], r["scheme"]) ==
+                   (dx, H, args.scheme) and abs(r["geometry_t_end"] - args.t_end) < 1e-3]
             if old and not args.rerun:
                 print(f"dx = {dx:g}, H_o = {H:g}: done before, skipped")
                 continue

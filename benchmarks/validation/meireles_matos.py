@@ -116,6 +116,8 @@ def main(argv=None):
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "validation"))
     ap.add_argument("--keep", action="store_true")
     ap.add_argument("--rerun", action="store_true")
+    ap.add_argument("--report-only", action="store_true",
+                    help="run nothing: rewrite the CSV and figure from the JSON")
     ap.add_argument("--import", dest="imports", nargs="*", default=[])
     args = ap.parse_args(argv)
     out = Path(args.out)
@@ -129,7 +131,7 @@ def main(argv=None):
         results = [r for r in results if not same(r, res)] + [res]
         print(f"imported {p}")
     rows = {r["hc_over_hs"]: r for r in mm.measured()}
-    for dx in args.dx:
+    for dx in ([] if args.report_only else args.dx):
         for k in args.hc_hs:
             q = rows[k]["q_exp_m2s"]
             probe = {"dx": dx, "q_target": q, "scheme": args.scheme}

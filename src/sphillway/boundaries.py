@@ -98,7 +98,7 @@ def rogers_dalrymple_force(psi, xi, db, h, c_a, z_rel, h0, u_perp, c0):
     return r_psi * p_xi * (eps_z + eps_u)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, error_model="numpy")
 def repulsive_wall_acceleration(x, z, u, w, rho, kind, wx, wz, wnx, wnz, wdb,
                                 order, cell_start, ncx, ncz, x0, z0, cell_size, near,
                                 h, c0, rho0, z_swl, h0, ax, az):

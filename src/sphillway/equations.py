@@ -36,7 +36,13 @@ __all__ = [
 @njit(inline="always", cache=True)
 def tait_pressure(rho, rho0, b_tait, gamma):
     """Tait equation of state ``P = B[(ρ/ρ0)^γ - 1]`` (Pa), ``B = c0² ρ0/γ``."""
-    return b_tait * ((rho / rho0) ** gamma - 1.0)
+    t = rho / rho0
+    if gamma == 7.0:
+        # γ = 7 (water, the default) by multiplication: a general power costs as much as
+        # the rest of the integrator update together
+        t2 = t * t
+        return b_tait * (t2 * t2 * t2 * t - 1.0)
+    return b_tait * (t ** gamma - 1.0)
 
 
 @njit(inline="always", cache=True)

@@ -25,7 +25,7 @@ _WALL = 1
 _BUFFER = 2
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, error_model="numpy")
 def verlet_update(x, z, u, w, rho, p, u_old, w_old, rho_old, kind,
                   ax, az, drho, xu, xw, eps, dt, forward, rho0, b_tait, gamma):
     """Verlet (Verlet 1967; SPHysics): ``φ^{n+1} = φ^{n-1} + 2Δt F^n`` for ``u`` and ``ρ``,
@@ -63,7 +63,7 @@ def verlet_update(x, z, u, w, rho, p, u_old, w_old, rho_old, kind,
         p[a] = tait_pressure(rho_new, rho0, b_tait, gamma)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, error_model="numpy")
 def symplectic_predict(x, z, u, w, rho, p, x_n, z_n, u_n, w_n, rho_n, kind,
                        ax, az, drho, xu, xw, eps, dt, rho0, b_tait, gamma):
     """Symplectic position-Verlet predictor (DualSPHysics): half a step from level ``n``,
@@ -92,7 +92,7 @@ def symplectic_predict(x, z, u, w, rho, p, x_n, z_n, u_n, w_n, rho_n, kind,
         p[a] = tait_pressure(r, rho0, b_tait, gamma)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, error_model="numpy")
 def symplectic_correct(x, z, u, w, rho, p, x_n, z_n, u_n, w_n, rho_n, kind,
                        ax, az, drho, xu, xw, eps, dt, rho0, b_tait, gamma):
     """Symplectic corrector: ``u^{n+1} = u^n + Δt F^{n+½}``,

@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import get_num_threads, njit, prange
 
 __all__ = ["CellList", "build_cell_list", "neighbour_pairs", "CELL_REACH", "cell_size",
            "occupied_neighbourhood"]
@@ -49,21 +49,35 @@ class CellList:
         self.size = size
 
 
-@njit(cache=True)
-def _counting_sort(cell_of, ncell):
+@njit(cache=True, parallel=True, error_model="numpy")
+def _counting_sort(cell_of, ncell, threads):
+    """Stable counting sort of the particles by cell: ``order`` (particle indices, cell by
+    cell, ascending index within a cell) and ``cell_start`` (``ncell + 1`` offsets).  The
+    particles are cut into one chunk per thread (``threads``); each chunk counts and scatters its own
+    particles, so the result is the same as a serial sort for any thread count."""
     n = cell_of.shape[0]
-    counts = np.zeros(ncell + 1, dtype=np.int64)
-    for i in range(n):
-        counts[cell_of[i] + 1] += 1
-    for c in range(ncell):
-        counts[c + 1] += counts[c]
-    cell_start = counts.copy()
-    fill = counts[:-1].copy()
+    nchunks = max(1, min(threads, n // 4096))
+    counts = np.zeros((nchunks, ncell), dtype=np.int64)
+    for c in prange(nchunks):
+        for i in range((c * n) // nchunks, ((c + 1) * n) // nchunks):
+            counts[c, cell_of[i]] += 1
+    # exclusive prefix sum, cell-major and chunk-minor: chunk c's particles of a cell follow
+    # those of chunks < c, which keeps the order stable
+    cell_start = np.empty(ncell + 1, dtype=np.int64)
+    total = 0
+    for k in range(ncell):
+        cell_start[k] = total
+        for c in range(nchunks):
+            t = counts[c, k]
+            counts[c, k] = total
+            total += t
+    cell_start[ncell] = total
     order = np.empty(n, dtype=np.int64)
-    for i in range(n):
-        c = cell_of[i]
-        order[fill[c]] = i
-        fill[c] += 1
+    for c in prange(nchunks):
+        for i in range((c * n) // nchunks, ((c + 1) * n) // nchunks):
+            k = cell_of[i]
+            order[counts[c, k]] = i
+            counts[c, k] += 1
     return order, cell_start
 
 
@@ -99,7 +113,7 @@ def build_cell_list(x: np.ndarray, z: np.ndarray, cell_size: float, bounds=None)
             f"[{xmin:.3g}, {xmax:.3g}] x [{zmin:.3g}, {zmax:.3g}] m; the run has diverged"
         )
     cell_of = _cell_index(x, z, xmin, zmin, 1.0 / cell_size, ncx, ncz)
-    order, cell_start = _counting_sort(cell_of, ncx * ncz)
+    order, cell_start = _counting_sort(cell_of, ncx * ncz, get_num_threads())
     return CellList(order, cell_start, cell_of, ncx, ncz, xmin, zmin, cell_size)
 
 

@@ -147,7 +147,7 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
      use_shepard_kc, use_gradient_kc) = _term_switches(kernel, viscosity, density_term,
                                                        kernel_correction)
 
-    @njit(parallel=True, cache=True, fastmath=True)
+    @njit(parallel=True, cache=True, fastmath=True, error_model="numpy")
     def interact(x, z, u, w, rho, p, mass, kind, txx, txz, tzz,
                  c_xx, c_xz, c_zx, c_zz,
                  order, cell_start, cell_of, ncx, ncz,
@@ -343,20 +343,24 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
     return interact
 
 
-@njit(cache=True, parallel=True)
-def time_step(ax, az, rho, cv, kind, h, c0, rho0, cfl):
+@njit(cache=True, parallel=True, error_model="numpy")
+def time_step(ax, az, rho, cv, kind, h, c0, rho0, cfl, threads):
     """Monaghan & Kos (1999) variable time step (s):
-    ``Δt = CFL · min(min_a sqrt(h/|f_a|), min_a h/(c_a + max_b |h u_ab·r_ab/r_ab²|))``."""
+    ``Δt = CFL · min(min_a sqrt(h/|f_a|), min_a h/(c_a + max_b |h u_ab·r_ab/r_ab²|))``,
+    reduced in one chunk per thread (``threads``)."""
     n = ax.shape[0]
-    dt_f = np.full(n, np.inf)
-    dt_cv = np.full(n, np.inf)
-    for a in prange(n):
-        if kind[a] != _WALL:
-            fa = math.sqrt(ax[a] * ax[a] + az[a] * az[a])
-            if fa > 0.0:
-                dt_f[a] = math.sqrt(h / fa)
-            dt_cv[a] = h / (sound_speed(rho[a], rho0, c0) + cv[a])
-    return cfl * min(dt_f.min(), dt_cv.min())
+    nchunks = max(1, min(threads, n // 4096))
+    chunk_min = np.full(nchunks, np.inf)
+    for c in prange(nchunks):  # one minimum per chunk, then the minimum of those
+        m = np.inf
+        for a in range((c * n) // nchunks, ((c + 1) * n) // nchunks):
+            if kind[a] != _WALL:
+                f2 = ax[a] * ax[a] + az[a] * az[a]
+                if f2 > 0.0:
+                    m = min(m, math.sqrt(h / math.sqrt(f2)))
+                m = min(m, h / (sound_speed(rho[a], rho0, c0) + cv[a]))
+        chunk_min[c] = m
+    return cfl * chunk_min.min()
 
 
 @lru_cache(maxsize=None)
@@ -365,15 +369,18 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
     """The loop of :func:`make_interaction`, visiting each pair once.
 
     Same physics and the same signature, plus two trailing arguments ``acc, nchunks``: ``acc``
-    is a scratch array of shape ``(rows, nchunks, n)`` with ``rows`` the returned function's
+    is a scratch array of shape ``(nchunks, n, rows)`` with ``rows`` the returned function's
     ``accumulator_rows`` attribute (6 to 14 with the options; 10 for the default scheme).
     The cell-ordered particles are cut into ``nchunks`` contiguous chunks (one per thread);
     a particle visits only the half of its stencil that follows it (the rest of its own cell,
     the next cells of its row, the rows above), so each pair is met once, its shared factors (distance, kernel, the
     symmetric pressure, viscosity and XSPH factors) are computed once, and the contributions to
-    both particles go to the accumulators of the chunk that met the pair.  A final pass sums
-    the chunks in a fixed order, so the results are identical run to run for a given
-    ``nchunks``; they equal the gather loop's to round-off (tested).
+    both particles go to the accumulators of the chunk that met the pair.  The accumulators
+    are indexed by sorted position (``acc[c, k]`` belongs to particle ``order[k]``): a chunk
+    writes only its own positions and the rows of cells just above them, so only that range
+    is zeroed and summed.  A final pass sums the chunks in a fixed order, so the results are
+    identical run to run for a given ``nchunks``; they equal the gather loop's to round-off
+    (tested).
     """
     (kid, use_laminar, use_sps, use_artificial, use_riemann, use_delta, use_fourtakas,
      use_shepard_kc, use_gradient_kc) = _term_switches(kernel, viscosity, density_term,
@@ -385,7 +392,7 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
     i_m = i_g + (4 if use_sps else 0)
     rows = i_m + (4 if use_gradient_kc else 1 if use_shepard_kc else 0)
 
-    @njit(parallel=True, cache=True, fastmath=True)
+    @njit(parallel=True, cache=True, fastmath=True, error_model="numpy")
     def interact_pairs(x, z, u, w, rho, p, mass, kind, txx, txz, tzz,
                        c_xx, c_xz, c_zx, c_zz,
                        order, cell_start, cell_of, ncx, ncz,
@@ -404,12 +411,23 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
             vol[a] = mass[a] / rho[a]
             if use_riemann:
                 imp[a] = rho[a] * sound_speed(rho[a], rho0, c0)
-            for f in range(acc.shape[0]):
-                for c in range(nchunks):
-                    acc[f, c, a] = 0.0
+        reach_lo = np.empty(nchunks, dtype=np.int64)
+        reach_hi = np.empty(nchunks, dtype=np.int64)
         for c in prange(nchunks):
             k_lo = (c * n) // nchunks
             k_hi = ((c + 1) * n) // nchunks
+            # the sorted positions this chunk can write: its own particles and the rows
+            # of cells above its last one (the half stencil reaches no further)
+            if k_hi > k_lo:
+                iz_last = cell_of[order[k_hi - 1]] // ncx
+                k_end = max(k_hi, cell_start[min(iz_last + reach, ncz - 1) * ncx + ncx])
+            else:
+                k_end = k_hi
+            reach_lo[c] = k_lo
+            reach_hi[c] = k_end
+            for kk in range(k_lo, k_end):
+                for f in range(acc.shape[2]):
+                    acc[c, kk, f] = 0.0
             for k in range(k_lo, k_hi):
                 a = order[k]
                 ca = cell_of[a]
@@ -483,7 +501,7 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                         rho_b = rho[b]
                         if use_shepard_kc:
                             a_sxx += v_b * w_ab
-                            acc[i_m, c, b] += v_a * w_ab
+                            acc[c, kk, i_m] += v_a * w_ab
                             scale = 0.5 * (l_xx + c_xx[b])
                             gx *= scale
                             gz *= scale
@@ -504,10 +522,10 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                             a_sxz -= v_b * t_xz
                             a_szx -= v_b * t_zx
                             a_szz -= v_b * t_zz
-                            acc[i_m, c, b] -= v_a * t_xx
-                            acc[i_m + 1, c, b] -= v_a * t_xz
-                            acc[i_m + 2, c, b] -= v_a * t_zx
-                            acc[i_m + 3, c, b] -= v_a * t_zz
+                            acc[c, kk, i_m] -= v_a * t_xx
+                            acc[c, kk, i_m + 1] -= v_a * t_xz
+                            acc[c, kk, i_m + 2] -= v_a * t_zx
+                            acc[c, kk, i_m + 3] -= v_a * t_zz
                             gax = l_xx * gx + l_xz * gz
                             gaz = l_zx * gx + l_zz * gz
                             gbx = c_xx[b] * gx + c_xz[b] * gz
@@ -533,11 +551,11 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                             p_star += z_a * z_b * ((ln_a - ln_b) - (un_a - un_b)) * inv_z
                             a_drho += riemann_continuity(v_b, rho_a, (un_a - u_star) * ex,
                                                                (un_a - u_star) * ez, gax, gaz)
-                            acc[0, c, b] += riemann_continuity(v_a, rho_b, (u_star - un_b) * ex,
+                            acc[c, kk, 0] += riemann_continuity(v_a, rho_b, (u_star - un_b) * ex,
                                                                (u_star - un_b) * ez, gbx, gbz)
                         else:
                             a_drho += continuity(m_b, du, dw, gax, gaz)
-                            acc[0, c, b] += continuity(m_a, du, dw, gbx, gbz)
+                            acc[c, kk, 0] += continuity(m_a, du, dw, gbx, gbz)
                         if use_delta:
                             drho_ab = rl_a - rho_lag[b]
                             if use_fourtakas:
@@ -547,15 +565,15 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                                     d = delta_sph_diffusion(delta_h_c0, 1.0, drho_ab, f_ab, r2,
                                                             inv_r2eta)
                                     a_drho += v_b * d
-                                    acc[0, c, b] -= v_a * d
+                                    acc[c, kk, 0] -= v_a * d
                             else:
                                 d = delta_sph_diffusion(delta_h_c0, 1.0, drho_ab, f_ab, r2,
                                                         inv_r2eta)
                                 a_drho += v_b * d
-                                acc[0, c, b] -= v_a * d
+                                acc[c, kk, 0] -= v_a * d
                         cvf = viscous_time_step_factor(h, udotr, inv_r2eta)
                         a_cv = max(a_cv, cvf)
-                        acc[5, c, b] = max(acc[5, c, b], cvf)
+                        acc[c, kk, 5] = max(acc[c, kk, 5], cvf)
                         inv_rho_sum = 1.0 / (rho_a + rho_b)
                         # shared momentum factors (per unit neighbour mass)
                         if use_riemann:
@@ -582,41 +600,42 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                             a_dudz -= v_b * du * gaz
                             a_dwdx -= v_b * dw * gax
                             a_dwdz -= v_b * dw * gaz
-                            acc[i_g, c, b] -= v_a * du * gbx
-                            acc[i_g + 1, c, b] -= v_a * du * gbz
-                            acc[i_g + 2, c, b] -= v_a * dw * gbx
-                            acc[i_g + 3, c, b] -= v_a * dw * gbz
+                            acc[c, kk, i_g] -= v_a * du * gbx
+                            acc[c, kk, i_g + 1] -= v_a * du * gbz
+                            acc[c, kk, i_g + 2] -= v_a * dw * gbx
+                            acc[c, kk, i_g + 3] -= v_a * dw * gbz
                         if fluid_a:
                             a_ax += m_b * fx
                             a_az += m_b * fz
                         if fluid_b:
-                            acc[1, c, b] -= m_a * fx
-                            acc[2, c, b] -= m_a * fz
+                            acc[c, kk, 1] -= m_a * fx
+                            acc[c, kk, 2] -= m_a * fz
                         if fluid_a and fluid_b:
                             xf_u, xf_w = xsph_velocity(1.0, inv_rho_sum, du, dw, w_ab)
                             a_xu += m_b * xf_u
                             a_xw += m_b * xf_w
-                            acc[3, c, b] -= m_a * xf_u
-                            acc[4, c, b] -= m_a * xf_w
-                acc[0, c, a] += a_drho
-                acc[1, c, a] += a_ax
-                acc[2, c, a] += a_az
-                acc[3, c, a] += a_xu
-                acc[4, c, a] += a_xw
+                            acc[c, kk, 3] -= m_a * xf_u
+                            acc[c, kk, 4] -= m_a * xf_w
+                acc[c, k, 0] += a_drho
+                acc[c, k, 1] += a_ax
+                acc[c, k, 2] += a_az
+                acc[c, k, 3] += a_xu
+                acc[c, k, 4] += a_xw
                 if use_sps:
-                    acc[i_g, c, a] += a_dudx
-                    acc[i_g + 1, c, a] += a_dudz
-                    acc[i_g + 2, c, a] += a_dwdx
-                    acc[i_g + 3, c, a] += a_dwdz
+                    acc[c, k, i_g] += a_dudx
+                    acc[c, k, i_g + 1] += a_dudz
+                    acc[c, k, i_g + 2] += a_dwdx
+                    acc[c, k, i_g + 3] += a_dwdz
                 if use_shepard_kc or use_gradient_kc:
-                    acc[i_m, c, a] += a_sxx
+                    acc[c, k, i_m] += a_sxx
                 if use_gradient_kc:
-                    acc[i_m + 1, c, a] += a_sxz
-                    acc[i_m + 2, c, a] += a_szx
-                    acc[i_m + 3, c, a] += a_szz
-                acc[5, c, a] = max(acc[5, c, a], a_cv)
+                    acc[c, k, i_m + 1] += a_sxz
+                    acc[c, k, i_m + 2] += a_szx
+                    acc[c, k, i_m + 3] += a_szz
+                acc[c, k, 5] = max(acc[c, k, 5], a_cv)
         # sum the chunks in a fixed order and finish each particle
-        for a in prange(n):
+        for k in prange(n):
+            a = order[k]
             d_rho = 0.0
             acc_x = 0.0
             acc_z = 0.0
@@ -632,23 +651,25 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
             s_zx = 0.0
             s_zz = 0.0
             for c in range(nchunks):
-                d_rho += acc[0, c, a]
-                acc_x += acc[1, c, a]
-                acc_z += acc[2, c, a]
-                xs_u += acc[3, c, a]
-                xs_w += acc[4, c, a]
-                cv_a = max(cv_a, acc[5, c, a])
+                if k < reach_lo[c] or k >= reach_hi[c]:
+                    continue
+                d_rho += acc[c, k, 0]
+                acc_x += acc[c, k, 1]
+                acc_z += acc[c, k, 2]
+                xs_u += acc[c, k, 3]
+                xs_w += acc[c, k, 4]
+                cv_a = max(cv_a, acc[c, k, 5])
                 if use_sps:
-                    dudx += acc[i_g, c, a]
-                    dudz += acc[i_g + 1, c, a]
-                    dwdx += acc[i_g + 2, c, a]
-                    dwdz += acc[i_g + 3, c, a]
+                    dudx += acc[c, k, i_g]
+                    dudz += acc[c, k, i_g + 1]
+                    dwdx += acc[c, k, i_g + 2]
+                    dwdz += acc[c, k, i_g + 3]
                 if use_shepard_kc or use_gradient_kc:
-                    s_xx += acc[i_m, c, a]
+                    s_xx += acc[c, k, i_m]
                 if use_gradient_kc:
-                    s_xz += acc[i_m + 1, c, a]
-                    s_zx += acc[i_m + 2, c, a]
-                    s_zz += acc[i_m + 3, c, a]
+                    s_xz += acc[c, k, i_m + 1]
+                    s_zx += acc[c, k, i_m + 2]
+                    s_zz += acc[c, k, i_m + 3]
             drho[a] = d_rho
             cv[a] = cv_a
             if use_shepard_kc:

@@ -221,7 +221,7 @@ class Simulation:
         if self._pairwise:
             nchunks = numba.get_num_threads()
             acc = f.get("acc")
-            shape = (self._interact.accumulator_rows, nchunks, pa.n)
+            shape = (nchunks, pa.n, self._interact.accumulator_rows)
             if acc is None or acc.shape != shape:
                 acc = f["acc"] = np.zeros(shape)
             extra = (acc, nchunks)
@@ -275,7 +275,8 @@ class Simulation:
     def time_step(self) -> float:
         """Variable time step (Monaghan & Kos 1999) from the last evaluation (s)."""
         k, f, pa = self.constants, self.forces, self.particles
-        dt = time_step(f["ax"], f["az"], pa.rho, f["cv"], pa.kind, k.h, k.c0, k.rho0, k.cfl)
+        dt = time_step(f["ax"], f["az"], pa.rho, f["cv"], pa.kind, k.h, k.c0, k.rho0, k.cfl,
+                       numba.get_num_threads())
         if not math.isfinite(dt):
             self._raise_non_finite()
         if math.isnan(self.dt_initial):

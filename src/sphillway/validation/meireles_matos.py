@@ -59,7 +59,9 @@ def measured():
 
 def spillway_case(q, dx, scheme=DEFAULT_SCHEME, *, control=None, t_end=None,
                   output_interval=None, reach_length=None, apron_length=None, level=None,
-                  coef_c=10.0, threads=0, path="spillway.h5", physics=None) -> Case:
+                  coef_c=10.0, threads=0, path="spillway.h5", physics=None,
+                  kind="meireles_matos_2009", crest_height=SPILLWAY_HEIGHT,
+                  name=None) -> Case:
     """Steady-run case for the unit discharge ``q`` (m²/s): the buffer holds the level
     ``level`` m above the crest (``control = "level"``, the discharge follows; default level
     1.05 times the critical-flow head of ``q``,
@@ -67,16 +69,19 @@ def spillway_case(q, dx, scheme=DEFAULT_SCHEME, *, control=None, t_end=None,
     passing about 7 % less than ideal critical flow), or injects ``q`` with its surface
     there (``"discharge"``); the reach starts at rest at that level.  A short apron (0.1 m):
     the flow past the last step edge does not act on the chute.  ``coef_c = 10`` gives
-    ``c0 ≈ 25 m/s``, 8 times the fastest chute velocity (~3 m/s)."""
+    ``c0 ≈ 25 m/s``, 8 times the fastest chute velocity (~3 m/s).  ``kind`` and
+    ``crest_height`` (m) build the same steady run on another spillway preset (e.g.
+    ``"thesis:G1-H06-2.0"`` with its spillway height, :mod:`sphillway.sweep`); ``name``
+    the ``case.name`` label."""
     d = STEADY_DEFAULTS
-    level = level or d["level_factor"] * head_from_discharge(q, SPILLWAY_HEIGHT, G)
+    level = level or d["level_factor"] * head_from_discharge(q, crest_height, G)
     control = control or d["control"]
     inflow = ({"inflow_control": "level", "inflow_head": level} if control == "level"
               else {"inflow_q": q, "inflow_level": level})
     opts = scheme_options(scheme)
     return Case.from_dict({
-        "case": {"kind": "meireles_matos_2009",
-                 "name": f"Meireles & Matos spillway, q = {q:.5g} m2/s"},
+        "case": {"kind": kind,
+                 "name": name or f"Meireles & Matos spillway, q = {q:.5g} m2/s"},
         "geometry": {"upstream": "inflow", "reach_length": reach_length or d["reach_length"],
                      **inflow, "initial_head": level,
                      "apron_length": apron_length or d["apron_length"]},

@@ -1,4 +1,5 @@
-"""The ``sphillway`` command (SPEC §6): ``run``, ``resume``, ``check``, ``analyze``, ``plot``.
+"""The ``sphillway`` command (SPEC §6): ``run``, ``resume``, ``check``, ``analyze``, ``plot``;
+``sweep`` (many runs on dask.distributed) and ``study`` (their aggregation), issue 8.
 
 Errors in the input or a diverging run end with a one-line reason on stderr and a non-zero
 exit code, never a traceback.
@@ -99,6 +100,59 @@ def _cmd_plot(args) -> int:
     return 0
 
 
+def _cmd_sweep(args) -> int:
+    if args.aggregate:
+        if args.sweep_file:
+            raise ValueError("give a sweep file to run or --aggregate DIR, not both")
+        return _aggregate(args.aggregate, args.out, args.quiet)
+    if not args.sweep_file:
+        raise ValueError("give a sweep file (SWEEP.toml) or --aggregate DIR")
+    from .sweep import estimate_tasks, load_sweep, run_sweep
+
+    sweep = load_sweep(args.sweep_file)  # every check before a cluster starts
+    if args.estimate:
+        est = estimate_tasks(sweep, args.ns_per_particle_step, args.workers)
+        print("task,particles,steps,wall_h")
+        for r in est["tasks"]:
+            print(f"{r['task']},{r['particles']},{r['steps']},{r['wall_s'] / 3600:.3f}")
+        print(f"{len(est['tasks'])} tasks, {est['total_task_s'] / 3600:.2f} h of task time at "
+              f"{est['ns_per_particle_step']:g} ns/particle-step and "
+              f"{sweep.threads_per_task} thread(s) per task; {est['sweep_s'] / 3600:.2f} h "
+              f"on {est['n_workers']} worker(s)")
+        return 0
+    log = None if args.quiet else (lambda msg: print(msg, file=sys.stderr))
+    res = run_sweep(sweep, scheduler=args.scheduler, n_workers=args.workers,
+                    rerun_failed=args.rerun_failed, progress=False if args.quiet else None,
+                    log=log)
+    bad = {n: s for n, s in res.states.items() if s != "done"}
+    if not args.quiet:
+        print(f"{len(res.ran)} ran, {len(res.skipped)} skipped, {len(bad)} not done; "
+              f"summary {res.summary}", file=sys.stderr)
+    if bad:
+        counts = {s: list(bad.values()).count(s) for s in sorted(set(bad.values()))}
+        print(f"sphillway sweep: {len(bad)} task(s) not done ("
+              + ", ".join(f"{v} {k}" for k, v in counts.items())
+              + f"); see {res.summary}; rerun the sweep to run missing tasks"
+              + (", with --rerun-failed for failed ones" if "failed" in counts else ""),
+              file=sys.stderr)
+        return 1
+    return 0
+
+
+def _aggregate(folder, out, quiet) -> int:
+    from .study import aggregate
+
+    res = aggregate(folder, out)
+    if not quiet:
+        print(f"{res['n_results']} spillway results; wrote {res['out_dir']}", file=sys.stderr)
+    print(res["out_dir"])
+    return 0
+
+
+def _cmd_study(args) -> int:
+    return _aggregate(args.folder, args.out, args.quiet)
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
 
@@ -144,6 +198,33 @@ def build_parser() -> argparse.ArgumentParser:
                                   "with --animate OUT_FIELD.mp4 or .gif)")
     pl.add_argument("--png", help="output picture (same as --out without --animate)")
     pl.set_defaults(func=_cmd_plot)
+
+    sw = sub.add_parser("sweep", help="run a sweep file's tasks on dask.distributed "
+                                      "(resumable), or aggregate a sweep folder")
+    sw.add_argument("sweep_file", nargs="?", help="sweep file (TOML)")
+    sw.add_argument("--scheduler", help="address of a running dask scheduler "
+                                        "(default: a LocalCluster on this machine)")
+    sw.add_argument("--workers", type=int, default=None,
+                    help="LocalCluster workers (default: sweep.n_workers, else cores // "
+                         "threads_per_task)")
+    sw.add_argument("--rerun-failed", action="store_true",
+                    help="run the failed tasks again (finished ones are always skipped)")
+    sw.add_argument("--estimate", action="store_true",
+                    help="print the estimated run time of every task and of the sweep; "
+                         "run nothing")
+    sw.add_argument("--ns-per-particle-step", type=float, default=450.0,
+                    help="one-thread cost for --estimate (default 450)")
+    sw.add_argument("--aggregate", metavar="DIR",
+                    help="aggregate the task results in DIR (as sphillway study DIR)")
+    sw.add_argument("--out", help="with --aggregate: output folder (default DIR/study)")
+    sw.add_argument("-q", "--quiet", action="store_true", help="no progress bar or log lines")
+    sw.set_defaults(func=_cmd_sweep)
+
+    st = sub.add_parser("study", help="fits, tables and design charts from a sweep folder")
+    st.add_argument("folder", help="sweep output folder (task JSONs)")
+    st.add_argument("--out", help="output folder (default FOLDER/study)")
+    st.add_argument("-q", "--quiet", action="store_true", help="no log lines")
+    st.set_defaults(func=_cmd_study)
     return p
 
 

@@ -300,7 +300,10 @@ class PowerLawFit:
 
     ``a`` coefficient; ``exponents`` the ``b_k``; ``r`` multiple correlation coefficient of the
     log-space fit (``sqrt(R²)``); ``a_ci`` and ``exponents_ci`` (``k × 2``) the two-sided
-    confidence intervals (Student t, ``n - k - 1`` degrees of freedom) at ``confidence``.
+    confidence intervals (Student t, ``n - k - 1`` degrees of freedom) at ``confidence``;
+    ``log_a_se`` and ``exponents_se`` the standard errors of ``ln a`` and of the ``b_k``
+    (``s`` from the diagonal of ``s² (XᵀX)⁻¹``; the standard error of ``a`` itself is about
+    ``a · log_a_se``).
     """
 
     a: float
@@ -310,6 +313,8 @@ class PowerLawFit:
     exponents_ci: np.ndarray
     n: int
     confidence: float
+    log_a_se: float = math.nan
+    exponents_se: np.ndarray | None = None
 
     def predict(self, *x):
         """Evaluate ``a Π x_k^b_k`` at the given regressors."""
@@ -356,4 +361,5 @@ def power_law_regression(y, *x, confidence=0.95):
         a=float(math.exp(beta[0])), exponents=beta[1:].copy(), r=r,
         a_ci=(float(math.exp(ci[0, 0])), float(math.exp(ci[0, 1]))),
         exponents_ci=ci[1:].copy(), n=n, confidence=confidence,
+        log_a_se=float(se[0]), exponents_se=se[1:].copy(),
     )

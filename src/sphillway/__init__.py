@@ -8,6 +8,9 @@ The public API::
     sim.run(output="out.h5")
     frame = sphillway.read_frame("out.h5", -1)
     sphillway.resume("out.h5", until=2.0)           # continue from out.ckpt.h5
+    sweep = sphillway.sweep.load_sweep("examples/sweeps/thesis_night.toml")
+    sphillway.sweep.run_sweep(sweep)                # dask.distributed, resumable
+    sphillway.study.aggregate(sweep.out_dir)        # fits, tables, design charts
 """
 
 __version__ = "0.1.0"
@@ -18,7 +21,8 @@ from .kernels import KERNELS, get_kernel  # noqa: E402
 from .neighbours import neighbour_pairs  # noqa: E402
 from .simulation import Simulation, SimulationError  # noqa: E402
 from .checkpoint import resume  # noqa: E402
+from . import study, sweep  # noqa: E402
 
 __all__ = ["__version__", "Case", "CaseError", "load_case", "Simulation", "SimulationError",
            "read_frame", "read_attrs", "frame_count", "get_kernel", "KERNELS",
-           "neighbour_pairs", "resume"]
+           "neighbour_pairs", "resume", "study", "sweep"]

@@ -479,7 +479,7 @@ def _figures(d, records, inc, bl, en, nn, cav):
         ax.set_yscale("log")
         ax.set_xlabel("F* = q / sqrt(g sin θ K_s³)")
         ax.set_ylabel("L_i / K_s")
-        ax.legend(fontsize=6)
+        _legend(ax, fontsize=6)
     fig.suptitle("inception point: runs and our fit (solid), the 2013 study (dashed), "
                  "literature (dotted)", fontsize=8)
     files.append(_save(fig, d / "inception.png"))
@@ -502,7 +502,7 @@ def _figures(d, records, inc, bl, en, nn, cav):
         ax.set_ylabel("δ/L from the runs")
         ax.set_title(f"{shape}: n = {f['n']}, R² = {f['r2']:.3f}" if math.isfinite(f["r2"])
                      else f"{shape}: no fit ({f['reason']})", fontsize=8)
-        ax.legend(fontsize=7)
+        _legend(ax, fontsize=7)
     files.append(_save(fig, d / "boundary_layer.png"))
     # energy loss
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
@@ -518,7 +518,7 @@ def _figures(d, records, inc, bl, en, nn, cav):
         ax.set_xlabel("L / L_i")
         ax.set_ylabel("ΔH / H_o")
         ax.set_title(f"{shape} steps", fontsize=8)
-        ax.legend(fontsize=6)
+        _legend(ax, fontsize=6)
     files.append(_save(fig, d / "energy_loss.png"))
     # N by position
     fig, ax = plt.subplots(figsize=(6, 4))
@@ -530,7 +530,7 @@ def _figures(d, records, inc, bl, en, nn, cav):
     ax.axhline(s["mean"], color="k", lw=0.8, label=f"study mean {s['mean']}")
     ax.set_xlabel("L / L_i")
     ax.set_ylabel("N of V/V_max = (y/δ)^(1/N)")
-    ax.legend(fontsize=7)
+    _legend(ax, fontsize=7)
     files.append(_save(fig, d / "power_law_N.png"))
     # cavitation
     fig, ax = plt.subplots(figsize=(7, 4.5))
@@ -545,9 +545,14 @@ def _figures(d, records, inc, bl, en, nn, cav):
     ax.set_xlabel(f"prototype q (m²/s), λ = {STUDY_CAVITATION_SCALE:g}")
     ax.set_ylabel("minimum cavitation index σ (prototype)")
     ax.set_title("group 2; dotted: the study's limit discharge", fontsize=8)
-    ax.legend(fontsize=6, ncol=2)
+    _legend(ax, fontsize=6, ncol=2)
     files.append(_save(fig, d / "cavitation.png"))
     return files
+
+
+def _legend(ax, **kw):
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(**kw)
 
 
 def _save(fig, path):

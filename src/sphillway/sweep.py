@@ -4,7 +4,7 @@ A *sweep file* (TOML) holds one ``[sweep]`` table::
 
     [sweep]
     name = "thesis_night"
-    out_dir = "thesis_night"        # relative to the sweep file's folder; "" = its name
+    out_dir = "thesis_night"        # relative to the working directory; "" = the name
     threads_per_task = 1            # Numba threads of each task
     n_workers = 0                   # LocalCluster workers; 0 = cores // threads_per_task
     dx = 0.01                       # particle spacing of the generated tasks (m)
@@ -88,7 +88,8 @@ _POS = dict(lo=0.0, lo_open=True)
 #: ``physics``, ``run`` and ``task`` are checked separately)
 SWEEP_SCHEMA: dict[str, Key] = {
     "name": Key(None, str, doc="sweep name (the default output folder)"),
-    "out_dir": Key("", str, doc="output folder, relative to the sweep file; '' = name"),
+    "out_dir": Key("", str, doc="output folder (relative: to the working directory, as "
+                                "output.path of a case); '' = name"),
     "threads_per_task": Key(1, int, lo=1, hi=256, doc="Numba threads of each task"),
     "n_workers": Key(0, int, lo=0, doc="LocalCluster workers; 0 = cores // threads_per_task"),
     "allowed_failures": Key(1, int, lo=0, hi=10,
@@ -184,6 +185,7 @@ def thesis_tasks(case_ids, dx, t_end, *, discharges="three_in_skimming_range",
     ``h_c/h_s`` and ``q`` (m²/s), inflow level (m), the onset relations)."""
     from . import hydraulics as hy
     from .geometry.presets import THESIS_GROUPS, thesis_cases
+    from .geometry import build_layout
     from .open_boundaries import head_from_discharge
     from .validation.meireles_matos import spillway_case
 
@@ -232,6 +234,7 @@ def thesis_tasks(case_ids, dx, t_end, *, discharges="three_in_skimming_range",
                 if run:
                     raw["run"].update(run)
                 case = Case.from_dict(raw)
+                build_layout(case)  # the geometry checks (dx against the steps and the head)
             except CaseError as exc:
                 raise SweepError(f"{cid} at h_c/h_s = {r:g}, sweep.dx = {dx:g}: {exc}") from None
             inc = math.atan(1.0 / row["incl_H"]) if row["incl_H"] > 0 else 0.0
@@ -293,6 +296,8 @@ def _merge(base, over):
 
 
 def _explicit_task(i, raw, settings, base_dir, physics, run):
+    from .geometry import build_layout
+
     if not isinstance(raw, dict):
         raise SweepError(f"sweep.task[{i}] must be a table, got {raw!r}")
     given = {k: v for k, v in raw.items() if k != "case"}
@@ -328,6 +333,7 @@ def _explicit_task(i, raw, settings, base_dir, physics, run):
     merged.setdefault("output", {})["path"] = f"{name}.h5"
     try:
         case = Case.from_dict(merged)
+        build_layout(case)  # the geometry checks
     except CaseError as exc:
         raise SweepError(f"sweep.task[{i}] ({name}): {exc}") from None
     window = settings["window"] if t["window"] < 0 else t["window"]
@@ -339,8 +345,9 @@ def _explicit_task(i, raw, settings, base_dir, physics, run):
 
 
 def sweep_from_dict(raw: dict, base_dir=".", source="") -> Sweep:
-    """Validate a parsed sweep file (``{"sweep": {...}}``); ``base_dir`` resolves the relative
-    ``out_dir`` and ``case_file`` paths.  Raises :class:`SweepError`."""
+    """Validate a parsed sweep file (``{"sweep": {...}}``); ``base_dir`` resolves relative
+    ``case_file`` paths (``out_dir`` is relative to the working directory, as a case's
+    ``output.path``).  Raises :class:`SweepError`."""
     from .validation.common import SCHEMES
 
     base_dir = Path(base_dir)
@@ -410,13 +417,14 @@ def sweep_from_dict(raw: dict, base_dir=".", source="") -> Sweep:
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
         raise SweepError(f"task name {dup[0]!r} appears twice; task names must be unique")
-    out_dir = base_dir / (s["out_dir"] or s["name"])
+    out_dir = Path(s["out_dir"] or s["name"])  # relative to the working directory
     return Sweep(name=s["name"], out_dir=out_dir, settings={**s, "physics": physics, "run": run},
                  tasks=tasks, source=source)
 
 
 def load_sweep(path) -> Sweep:
-    """Read and validate a sweep file (TOML); relative paths are relative to its folder."""
+    """Read and validate a sweep file (TOML); relative ``case_file`` paths are relative to
+    its folder, ``out_dir`` to the working directory."""
     path = Path(path)
     try:
         text = path.read_text()

@@ -137,8 +137,14 @@ def test_cavitation_limit_discharge_table():
                     [0.7, 0.6 + 1e-12, 0.5])
             + _group2("G2-I075-3.0-3", "inclined", 3.0, 0.075, 3.0, [0.5, 0.6, 0.7],
                       [1.0, 0.9, 0.8]))
+    # σ already below 0.6 at the smallest q, above it in between: the limit lies below the runs
+    recs += _group2("G2-H05-3.0", "horizontal", 0.0, 0.05, 3.0, [0.5, 0.6, 0.7],
+                    [0.59, 0.67, 0.59])
     rows = {r["case_id"]: r for r in study.cavitation_table(recs)}
     h, i = rows["G2-H05-2.0"], rows["G2-I075-3.0-3"]
+    below = rows["G2-H05-3.0"]
+    assert below["method"] == "below_range" and math.isnan(below["q_model_m2s"])
+    assert below["note"] == "σ not monotonic in q" and h["note"] == ""
     assert h["method"] == "interpolated"
     assert h["q_model_m2s"] == pytest.approx(0.6, abs=1e-9)
     assert h["q_prototype_m2s"] == pytest.approx(0.6 * 12 ** 1.5, rel=1e-9)

@@ -357,8 +357,10 @@ def cavitation_table(records, scale=STUDY_CAVITATION_SCALE, sigma_limit=hy.SIGMA
 
     ``method``: ``"interpolated"`` between two runs (:func:`sphillway.analysis.
     cavitation_limit_discharge`), ``"extrapolated"`` (a straight line σ(q) through the runs,
-    when σ does not cross the limit among them: less reliable) or ``"none"`` (fewer than two
-    runs with σ, or σ not decreasing with q)."""
+    when σ does not cross the limit among them: less reliable), ``"below_range"`` (σ is at
+    or below the limit already at the smallest ``q``: the limit lies below the runs) or
+    ``"none"`` (fewer than two runs with σ, or σ not decreasing with q); ``note`` says when
+    σ does not fall monotonically with ``q``."""
     from .analysis import cavitation_limit_discharge
 
     study = study_cavitation()
@@ -373,10 +375,15 @@ def cavitation_table(records, scale=STUDY_CAVITATION_SCALE, sigma_limit=hy.SIGMA
         scales = {r["prototype_scale"] for r in rs}
         q = np.array([r["q"] for r in rs])
         s = np.array([r["sigma_min_prototype"] for r in rs])
+        order = np.argsort(q)
+        q, s = q[order], s[order]
         q_lim, method = math.nan, "none"
+        note = "σ not monotonic in q" if np.any(np.diff(s) > 0) else ""
         if len(rs) >= 2 and len(scales) == 1 and abs(scales.pop() - scale) < 1e-9:
             q_lim = cavitation_limit_discharge(q, s, sigma_limit)
-            if math.isfinite(q_lim):
+            if s[0] <= sigma_limit:
+                q_lim, method = math.nan, "below_range"
+            elif math.isfinite(q_lim):
                 method = "interpolated"
             else:
                 slope, icpt = np.polyfit(q, s, 1)
@@ -399,7 +406,7 @@ def cavitation_table(records, scale=STUDY_CAVITATION_SCALE, sigma_limit=hy.SIGMA
             "q_model_study_m2s": st.get("q_model_m2s", math.nan),
             "q_prototype_study_m2s": st.get("q_prototype_m2s", math.nan),
             "ratio_to_study": q_proto / st["q_prototype_m2s"] if st and math.isfinite(q_proto)
-            else math.nan})
+            else math.nan, "note": note})
     return rows
 
 

@@ -66,9 +66,9 @@ def test_two_task_sweep_writes_outputs_and_summary(tmp_path):
 
 
 def test_killed_worker_only_the_missing_task_reruns(tmp_path):
-    # "slow" runs about 5 s; its worker is killed as soon as it has started
+    # "slow" runs about 4 s on a 2-core machine; its worker is killed 0.2 s after it started
     path = _sweep_file(tmp_path, [dict(name="fast", t_end=0.05, interval=0.05),
-                                  dict(name="slow", t_end=1.5, interval=0.5)])
+                                  dict(name="slow", t_end=3.0, interval=0.5)])
     sweep = load_sweep(path)
     out = sweep.out_dir
     killed = {}
@@ -83,7 +83,7 @@ def test_killed_worker_only_the_missing_task_reruns(tmp_path):
                 except (OSError, ValueError):
                     time.sleep(0.05)
                     continue
-                time.sleep(0.5)  # well inside the run
+                time.sleep(0.2)  # well inside the run
                 os.kill(pid, signal.SIGKILL)
                 killed["pid"] = pid
                 return

@@ -657,56 +657,58 @@ def run_sweep(sweep: Sweep, *, scheduler: str | None = None, n_workers: int | No
     if log:
         log(f"sweep {sweep.name}: {len(sweep.tasks)} tasks, {len(skipped)} finished before "
             f"(skipped), {len(todo)} to run; output {sweep.out_dir}")
-    if todo:
-        import dask
-        from distributed import Client, LocalCluster, as_completed
+    try:
+        if todo:
+            import dask
+            from distributed import Client, LocalCluster, as_completed
 
-        cluster = own_client = None
-        if client is None:
-            if scheduler:
-                client = own_client = Client(scheduler)
-            else:
-                n = n_workers or sweep.settings["n_workers"] or \
-                    default_workers(sweep.threads_per_task)
-                with dask.config.set({"distributed.scheduler.allowed-failures":
-                                      sweep.settings["allowed_failures"]}):
-                    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                           dashboard_address=None)
-                client = own_client = Client(cluster)
-        if progress is None:
-            progress = sys.stderr.isatty()
-        bar = tqdm(total=len(sweep.tasks), initial=len(skipped), unit="task",
-                   desc=sweep.name, disable=not progress)
-        futures = {}
-        try:
-            for t in todo:
-                f = client.submit(run_task, t, str(sweep.out_dir.resolve()), pure=False,
-                                  key=f"sphillway-{sweep.name}-{t['name']}-{time.time_ns()}")
-                futures[f] = t["name"]
-            for f in as_completed(futures):
-                name = futures[f]
-                try:
-                    res = f.result()
-                    msg = res["status"] + (f": {res['message']}" if res["message"] else "")
-                    ran.append(name)
-                except Exception as exc:  # noqa: BLE001 - the worker died, or was killed
-                    lost[name] = f"{type(exc).__name__}: {exc}"
-                    msg = f"lost ({lost[name]})"
-                bar.update(1)
-                if log:
-                    log(f"{name}: {msg}")
-        finally:
-            bar.close()
-            for f in futures:
-                if not f.done():
-                    f.cancel()
-            if own_client is not None:
-                own_client.close()
-            if cluster is not None:
-                cluster.close()
-        for name in lost:  # a killed task leaves its marker behind
-            (sweep.out_dir / f"{name}.running").unlink(missing_ok=True)
-    summary = write_summary(sweep, lost)
+            cluster = own_client = None
+            if client is None:
+                if scheduler:
+                    client = own_client = Client(scheduler)
+                else:
+                    n = n_workers or sweep.settings["n_workers"] or \
+                        default_workers(sweep.threads_per_task)
+                    with dask.config.set({"distributed.scheduler.allowed-failures":
+                                          sweep.settings["allowed_failures"]}):
+                        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                               dashboard_address=None)
+                    client = own_client = Client(cluster)
+            if progress is None:
+                progress = sys.stderr.isatty()
+            bar = tqdm(total=len(sweep.tasks), initial=len(skipped), unit="task",
+                       desc=sweep.name, disable=not progress)
+            futures = {}
+            try:
+                for t in todo:
+                    f = client.submit(run_task, t, str(sweep.out_dir.resolve()), pure=False,
+                                      key=f"sphillway-{sweep.name}-{t['name']}-{time.time_ns()}")
+                    futures[f] = t["name"]
+                for f in as_completed(futures):
+                    name = futures[f]
+                    try:
+                        res = f.result()
+                        msg = res["status"] + (f": {res['message']}" if res["message"] else "")
+                        ran.append(name)
+                    except Exception as exc:  # noqa: BLE001 - the worker died, or was killed
+                        lost[name] = f"{type(exc).__name__}: {exc}"
+                        msg = f"lost ({lost[name]})"
+                    bar.update(1)
+                    if log:
+                        log(f"{name}: {msg}")
+            finally:
+                bar.close()
+                for f in futures:
+                    if not f.done():
+                        f.cancel()
+                if own_client is not None:
+                    own_client.close()
+                if cluster is not None:
+                    cluster.close()
+            for name in lost:  # a killed task leaves its marker behind
+                (sweep.out_dir / f"{name}.running").unlink(missing_ok=True)
+    finally:  # also after an interrupt: the summary of what is there
+        summary = write_summary(sweep, lost)
     return SweepResult(ran=ran, skipped=skipped, lost=lost, states=task_states(sweep),
                        summary=summary)
 

@@ -15,6 +15,34 @@ The public API::
 
 __version__ = "0.1.0"
 
+
+def _versioned_numba_cache() -> None:
+    """Point Numba's disk cache at a directory named after a hash of this package's source.
+
+    Numba invalidates a cached function only when *its own* file changes, not when an
+    inlined helper from another module does (``equations.tait_pressure`` inside
+    ``integrators.verlet_update``), so an edited source checkout could silently run stale
+    machine code.  Keyed on every ``.py`` file of the package, any edit gives a fresh cache.
+    A user's own ``NUMBA_CACHE_DIR`` is respected."""
+    import hashlib
+    import os
+    from pathlib import Path
+
+    import numba
+
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return
+    digest = hashlib.sha1()
+    here = Path(__file__).resolve().parent
+    for path in sorted(here.rglob("*.py")):
+        digest.update(str(path.relative_to(here)).encode())
+        digest.update(path.read_bytes())
+    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    numba.config.CACHE_DIR = str(base / "sphillway" / "numba" / digest.hexdigest()[:16])
+
+
+_versioned_numba_cache()
+
 from .case import Case, CaseError, load_case  # noqa: E402
 from .io import frame_count, read_attrs, read_frame  # noqa: E402
 from .kernels import KERNELS, get_kernel  # noqa: E402

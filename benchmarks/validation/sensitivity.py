@@ -49,10 +49,13 @@ def cell(res) -> str:
     if res is None:
         return "not run"
     e = res.get("error")
+    ok = e is not None and math.isfinite(e)
     if res.get("failed"):
+        # the guard stopped it (no density filter: the density ratio left [0.9, 1.1]); the
+        # error of the last window before the stop, where there is one
         t = res.get("run", {}).get("t", float("nan"))
-        return f"stopped at {t:.2f} s"
-    return "n/a" if e is None or not math.isfinite(e) else f"{100 * e:+.1f}"
+        return (f"({100 * e:+.1f}) stopped at {t:.2f} s" if ok else f"stopped at {t:.2f} s")
+    return f"{100 * e:+.1f}" if ok else "n/a"
 
 
 def main(argv=None) -> int:

@@ -49,6 +49,28 @@ class CellList:
         self.size = size
 
 
+@njit(cache=True, parallel=True)
+def _bounding_box(x, z, threads):
+    """``(xmin, xmax, zmin, zmax)`` of the points in one pass, one chunk per thread."""
+    n = x.shape[0]
+    nchunks = max(1, min(threads, n // 4096))
+    box = np.empty((nchunks, 4))
+    for c in prange(nchunks):
+        lo = (c * n) // nchunks
+        x_lo = x_hi = x[lo]
+        z_lo = z_hi = z[lo]
+        for i in range(lo + 1, ((c + 1) * n) // nchunks):
+            x_lo = min(x_lo, x[i])
+            x_hi = max(x_hi, x[i])
+            z_lo = min(z_lo, z[i])
+            z_hi = max(z_hi, z[i])
+        box[c, 0] = x_lo
+        box[c, 1] = x_hi
+        box[c, 2] = z_lo
+        box[c, 3] = z_hi
+    return box[:, 0].min(), box[:, 1].max(), box[:, 2].min(), box[:, 3].max()
+
+
 @njit(cache=True, parallel=True, error_model="numpy")
 def _counting_sort(cell_of, ncell, threads):
     """Stable counting sort of the particles by cell: ``order`` (particle indices, cell by
@@ -102,7 +124,7 @@ def build_cell_list(x: np.ndarray, z: np.ndarray, cell_size: float, bounds=None)
     if x.shape[0] == 0:
         xmin = xmax = zmin = zmax = 0.0
     elif bounds is None:
-        xmin, xmax, zmin, zmax = float(x.min()), float(x.max()), float(z.min()), float(z.max())
+        xmin, xmax, zmin, zmax = _bounding_box(x, z, get_num_threads())
     else:
         xmin, xmax, zmin, zmax = bounds
     ncx = max(int(math.floor((xmax - xmin) / cell_size)) + 1, 1)

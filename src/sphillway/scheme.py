@@ -353,14 +353,25 @@ def time_step(ax, az, rho, cv, kind, h, c0, rho0, cfl, threads):
     chunk_min = np.full(nchunks, np.inf)
     for c in prange(nchunks):  # one minimum per chunk, then the minimum of those
         m = np.inf
+        non_finite = 0
         for a in range((c * n) // nchunks, ((c + 1) * n) // nchunks):
             if kind[a] != _WALL:
                 f2 = ax[a] * ax[a] + az[a] * az[a]
                 if f2 > 0.0:
                     m = min(m, math.sqrt(h / math.sqrt(f2)))
-                m = min(m, h / (sound_speed(rho[a], rho0, c0) + cv[a]))
-        chunk_min[c] = m
-    return cfl * chunk_min.min()
+                dt_cv = h / (sound_speed(rho[a], rho0, c0) + cv[a])
+                m = min(m, dt_cv)
+                # min() skips NaN: count it, so that a blown-up state stops the run
+                if math.isnan(f2) or math.isnan(dt_cv):
+                    non_finite += 1
+        chunk_min[c] = m if non_finite == 0 else np.nan
+    # a plain loop: ``chunk_min.min()`` would become a parallel reduction, which skips NaN
+    dt = np.inf
+    for c in range(nchunks):
+        if math.isnan(chunk_min[c]):
+            return np.nan
+        dt = min(dt, chunk_min[c])
+    return cfl * dt
 
 
 @lru_cache(maxsize=None)

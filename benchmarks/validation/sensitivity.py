@@ -117,7 +117,7 @@ def main(argv=None) -> int:
                 row += ["" if e is None else f"{100 * e:.2f}",
                         "" if (round(H, 4), s) not in study else f"{study[(round(H, 4), s)]:.2f}"]
             w.writerow(row)
-    lines = [f"| scheme | " + " | ".join(f"H_o = {H:.4f} m: ours / study" for H in args.heads)
+    lines = ["| scheme | " + " | ".join(f"H_o = {H:.4f} m: ours / study" for H in args.heads)
              + " | wall (s) |", "|---|" + "---:|" * (len(args.heads) + 1)]
     for s in args.schemes:
         cells, walls = [], []

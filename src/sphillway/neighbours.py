@@ -4,8 +4,10 @@ Every step the particles are binned by a counting sort (O(N)): ``order`` lists p
 cell by cell and ``cell_start[c]:cell_start[c+1]`` is the slice of ``order`` holding cell ``c``,
 with cells numbered row by row (``c = iz * ncx + ix``).  The interaction loops *gather*: each
 particle visits the block of ``2 CELL_REACH + 1`` cells square around its own (5 x 5 cells of
-side h by default), i.e. one contiguous run of ``order`` per cell row.  Each particle writes only its own results, so the loops need no
-atomics and give identical results for any thread count.
+side h by default), i.e. one contiguous run of ``order`` per cell row.  The gather loop
+(:func:`sphillway.scheme.make_interaction`) writes only each particle's own results; the
+default pair loop (:func:`sphillway.scheme.make_pair_interaction`) visits half of that block
+and keeps one accumulator per thread; neither needs atomics.
 
 Every ``resort_interval`` steps the solver permutes the particle arrays into cell order, so that
 the gathered neighbours sit next to each other in memory.
@@ -75,8 +77,9 @@ def _bounding_box(x, z, threads):
 def _counting_sort(cell_of, ncell, threads):
     """Stable counting sort of the particles by cell: ``order`` (particle indices, cell by
     cell, ascending index within a cell) and ``cell_start`` (``ncell + 1`` offsets).  The
-    particles are cut into one chunk per thread (``threads``); each chunk counts and scatters its own
-    particles, so the result is the same as a serial sort for any thread count."""
+    particles are cut into one chunk per thread (``threads``); each chunk counts and
+    scatters its own particles, so the result is the same as a serial sort for any thread
+    count."""
     n = cell_of.shape[0]
     nchunks = max(1, min(threads, n // 4096))
     counts = np.zeros((nchunks, ncell), dtype=np.int64)

@@ -35,7 +35,6 @@ from .equations import (
     continuity,
     delta_sph_diffusion,
     hydrostatic_density_difference,
-    invert_2x2,
     laminar_viscosity,
     pressure_gradient,
     riemann_continuity,
@@ -382,16 +381,16 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
     Same physics and the same signature, plus two trailing arguments ``acc, nchunks``: ``acc``
     is a scratch array of shape ``(nchunks, n, rows)`` with ``rows`` the returned function's
     ``accumulator_rows`` attribute (6 to 14 with the options; 10 for the default scheme).
-    The cell-ordered particles are cut into ``nchunks`` contiguous chunks (one per thread);
-    a particle visits only the half of its stencil that follows it (the rest of its own cell,
-    the next cells of its row, the rows above), so each pair is met once, its shared factors (distance, kernel, the
-    symmetric pressure, viscosity and XSPH factors) are computed once, and the contributions to
-    both particles go to the accumulators of the chunk that met the pair.  The accumulators
-    are indexed by sorted position (``acc[c, k]`` belongs to particle ``order[k]``): a chunk
-    writes only its own positions and the rows of cells just above them, so only that range
-    is zeroed and summed.  A final pass sums the chunks in a fixed order, so the results are
-    identical run to run for a given ``nchunks``; they equal the gather loop's to round-off
-    (tested).
+    The cell-ordered particles are cut into ``nchunks`` contiguous chunks (one per thread); a
+    particle visits only the half of its stencil that follows it (the rest of its own cell, the
+    next cells of its row, the rows above), so each pair is met once, its shared factors
+    (distance, kernel, the symmetric pressure, viscosity and XSPH factors) are computed once,
+    and the contributions to both particles go to the accumulators of the chunk that met the
+    pair. The accumulators are indexed by sorted position (``acc[c, k]`` belongs to particle
+    ``order[k]``): a chunk writes only its own positions and the rows of cells just above them,
+    so only that range is zeroed and summed. A final pass sums the chunks in a fixed order, so
+    the results are identical run to run for a given ``nchunks``; they equal the gather loop's
+    to round-off (tested).
     """
     (kid, use_laminar, use_sps, use_artificial, use_riemann, use_delta, use_fourtakas,
      use_shepard_kc, use_gradient_kc) = _term_switches(kernel, viscosity, density_term,

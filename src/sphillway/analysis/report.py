@@ -35,11 +35,13 @@ __all__ = ["analyze_file", "add_analyze_arguments", "run_analyze"]
 
 # --- helpers --------------------------------------------------------------------------------
 
-def _jsonable(v):
+def jsonable(v):
+    """``v`` with NumPy scalars/arrays as plain Python and non-finite floats as ``None``
+    (what ``json.dumps`` accepts; also used by the validation, sweep and study outputs)."""
     if isinstance(v, dict):
-        return {str(k): _jsonable(x) for k, x in v.items()}
+        return {str(k): jsonable(x) for k, x in v.items()}
     if isinstance(v, (list, tuple, np.ndarray)):
-        return [_jsonable(x) for x in v]
+        return [jsonable(x) for x in v]
     if isinstance(v, (bool, np.bool_)):
         return bool(v)
     if isinstance(v, np.integer):
@@ -367,7 +369,7 @@ def analyze_file(path, frames=None, out_dir=None, *, prototype_scale=12.0,
                 files += _plot_spillway(out, res, profiles, d)
     res["out_dir"] = str(d)
     res["outputs"] = [str(f) for f in files] + [str(d / "analysis.json")]
-    res = _jsonable(res)
+    res = jsonable(res)
     with open(d / "analysis.json", "w") as fh:
         json.dump(res, fh, indent=2)
     return res

@@ -14,8 +14,8 @@ import time
 from importlib import resources
 from pathlib import Path
 
-import numpy as np
 
+from ..analysis.report import jsonable
 from ..case import Case
 from ..simulation import Simulation, SimulationError
 
@@ -108,21 +108,6 @@ def frame_window(path, t_from, t_to=math.inf):
         names = sorted(f["frames"].keys())
         times = [float(f["frames"][n].attrs["time"]) for n in names]
     return [i for i, t in enumerate(times) if t_from - 1e-9 <= t <= t_to + 1e-9]
-
-
-def jsonable(v):
-    """``v`` with NumPy scalars/arrays as plain Python and non-finite floats as ``None``."""
-    if isinstance(v, dict):
-        return {str(k): jsonable(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple, np.ndarray)):
-        return [jsonable(x) for x in v]
-    if isinstance(v, (bool, np.bool_)):
-        return bool(v)
-    if isinstance(v, np.integer):
-        return int(v)
-    if isinstance(v, (float, np.floating)):
-        return None if not math.isfinite(v) else float(v)
-    return v
 
 
 def write_json(path, data) -> Path:

@@ -43,6 +43,8 @@ def test_toml_round_trip(kind):
     (with_("particles", dx=math.inf), "particles.dx"),
     (with_("geometry", depth=0.0), "geometry.depth"),
     (with_("run", output_interval=1.0), "run.output_interval"),
+    (with_("physics", riemann_limiter=True), "physics.riemann_limiter"),
+    (with_("physics", riemann_limiter=1), "physics.riemann_limiter"),
     ({"case": {"kind": "volcano"}, "particles": {"dx": 0.1}, "run": {"t_end": 1.0}},
      "case.kind"),
     ({"case": {"kind": "still_tank"}, "run": {"t_end": 1.0}}, "particles"),

@@ -14,6 +14,7 @@ from sphillway.equations import (
     continuity,
     pressure_gradient,
     riemann_continuity,
+    riemann_dissipation_limiter,
     riemann_pressure_gradient,
     riemann_star_state,
 )
@@ -128,6 +129,18 @@ def test_riemann_star_pressure_above_mean_when_approaching_below_when_receding()
     assert u_star == pytest.approx(0.25, rel=1e-15) and p_star == pytest.approx(700.0, rel=1e-15)
 
 
+def test_riemann_dissipation_limiter_zhang_2017():
+    """β/c̄ = min(η max(ΔU, 0), c̄)/c̄ with c̄ = (Z_a + Z_b)/(ρ_a + ρ_b): by hand."""
+    rho_a, rho_b, c_a, c_b = 1000.0, 1010.0, 20.0, 21.0
+    z_a, z_b = rho_a * c_a, rho_b * c_b
+    c_mean = (z_a + z_b) / (rho_a + rho_b)
+    assert riemann_dissipation_limiter(-0.5, z_a, z_b, rho_a, rho_b, 3.0) == 0.0  # receding
+    assert riemann_dissipation_limiter(0.0, z_a, z_b, rho_a, rho_b, 3.0) == 0.0
+    assert riemann_dissipation_limiter(0.4, z_a, z_b, rho_a, rho_b, 3.0) == pytest.approx(
+        3.0 * 0.4 / c_mean, rel=1e-14)
+    assert riemann_dissipation_limiter(50.0, z_a, z_b, rho_a, rho_b, 3.0) == 1.0  # capped
+
+
 def test_riemann_pair_terms_reduce_to_standard_for_equal_states():
     rho, p, m = 1002.0, 640.0, 0.1
     gx, gz = -3.0e3, 1.5e3
@@ -155,8 +168,9 @@ def _blob_sim(physics, n=16):
 def test_riemann_loop_equals_standard_loop_for_equal_states():
     """Uniform velocity, density and pressure on an irregular particle set: the Riemann
     scheme's forces equal the standard ones (the pressure term is not zero there)."""
-    sims = [_blob_sim({"density_filter": df, "viscosity": "laminar"})
-            for df in ("none", "riemann")]
+    sims = [_blob_sim({"density_filter": df, "viscosity": "laminar", **extra})
+            for df, extra in (("none", {}), ("riemann", {}),
+                              ("riemann", {"riemann_limiter": True}))]
     for s in sims:
         pa = s.particles
         pa.u[:] = 0.3
@@ -166,11 +180,12 @@ def test_riemann_loop_equals_standard_loop_for_equal_states():
         pa.rho[:] = pa.rho_old[:] = 1001.0
         pa.p[:] = s.constants.b_tait * ((1001.0 / 1000.0) ** 7 - 1.0)
         s.evaluate()
-    a, b = sims[0].forces, sims[1].forces
+    a = sims[0].forces
     assert np.abs(a["ax"]).max() > 1.0  # a real, non-zero pressure force
-    for key in ("ax", "az"):
-        assert np.abs(a[key] - b[key]).max() <= 1e-10 * np.abs(a[key]).max()
-    assert np.abs(b["drho"]).max() < 1e-8
+    for b in (sims[1].forces, sims[2].forces):  # with and without the limiter
+        for key in ("ax", "az"):
+            assert np.abs(a[key] - b[key]).max() <= 1e-10 * np.abs(a[key]).max()
+        assert np.abs(b["drho"]).max() < 1e-8
 
 
 @pytest.mark.parametrize("filt", ["shepard", "mls"])

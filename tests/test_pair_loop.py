@@ -11,6 +11,7 @@ CONFIGS = {
     "default": {},
     "artificial": {"viscosity": "artificial", "alpha": 0.1},
     "riemann+kernel": {"density_filter": "riemann", "kernel_correction": "kernel"},
+    "riemann_limited": {"density_filter": "riemann", "riemann_limiter": True},
     "delta_fourtakas+gradient+dynamic": {"density_filter": "delta_fourtakas",
                                          "kernel_correction": "gradient",
                                          "boundary": "dynamic"},

@@ -28,7 +28,8 @@ ROOT = Path(__file__).resolve().parents[2]
 #: the study's columns first, then the options the study did not have
 DEFAULT_SCHEMES = ["staggered", "cartesian_repulsive", "dynamic", "kernel_correction",
                    "kernel_gradient_correction", "shepard", "mls", "riemann",
-                   "kernel_correction+riemann", "delta", "delta_fourtakas",
+                   "kernel_correction+riemann", "riemann_limited",
+                   "kernel_correction+riemann_limited", "delta", "delta_fourtakas",
                    "mdbc+delta_fourtakas", "artificial+delta_fourtakas"]
 
 

@@ -133,6 +133,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
                               doc="Shepard / MLS filter every filter_interval steps, Riemann "
                                   "solver, or delta-SPH diffusion (Molteni-Colagrossi or "
                                   "Fourtakas)"),
+        "riemann_limiter": Key(False, bool,
+                               doc="with density_filter = riemann: the low-dissipation limiter "
+                                   "of Zhang, Hu & Adams (2017) on the pressure jump"),
         "filter_interval": Key(30, int, lo=1, doc="steps between Shepard / MLS filter passes"),
         "wall_rows": Key(2, int, lo=1, hi=4,
                          doc="rows of dynamic wall particles (dx/2 apart, staggered)"),
@@ -203,6 +206,11 @@ class Case:
                 raise CaseError(f"[{sec}] is required")
             data[sec] = check_section(sec, raw.get(sec, {}), SCHEMA[sec])
         data["output"] = check_section("output", raw.get("output", {}), SCHEMA["output"])
+        ph = data["physics"]
+        if ph["riemann_limiter"] and ph["density_filter"] != "riemann":
+            raise CaseError(
+                f"physics.riemann_limiter = true needs physics.density_filter = 'riemann', "
+                f"got {ph['density_filter']!r}")
         if data["run"]["output_interval"] > data["run"]["t_end"]:
             raise CaseError(
                 f"run.output_interval = {data['run']['output_interval']} must not exceed "

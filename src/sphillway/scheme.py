@@ -38,6 +38,7 @@ from .equations import (
     laminar_viscosity,
     pressure_gradient,
     riemann_continuity,
+    riemann_dissipation_limiter,
     riemann_pressure_gradient,
     riemann_star_state,
     sound_speed,
@@ -60,7 +61,11 @@ VISCOSITY_MODELS = {
 
 #: Continuity/momentum variants evaluated inside the loop (Shepard and MLS are separate
 #: filter passes, :mod:`sphillway.corrections`).
-DENSITY_TERMS = ("none", "riemann", "delta", "delta_fourtakas")
+DENSITY_TERMS = ("none", "riemann", "riemann_limited", "delta", "delta_fourtakas")
+
+#: ``η`` of the Zhang et al. (2017) limiter of the Riemann pressure jump
+#: (:func:`sphillway.equations.riemann_dissipation_limiter`; their value).
+RIEMANN_LIMITER_ETA = 3.0
 
 KERNEL_CORRECTIONS = ("none", "kernel", "gradient")
 
@@ -89,9 +94,10 @@ def _term_switches(kernel, viscosity, density_term, kernel_correction):
                          f"allowed: {', '.join(KERNEL_CORRECTIONS)}")
     use_laminar, use_sps, use_artificial = VISCOSITY_MODELS[viscosity]
     return (kernel_id(kernel), use_laminar, use_sps, use_artificial,
-            density_term == "riemann", density_term in ("delta", "delta_fourtakas"),
+            density_term in ("riemann", "riemann_limited"),
+            density_term in ("delta", "delta_fourtakas"),
             density_term == "delta_fourtakas", kernel_correction == "kernel",
-            kernel_correction == "gradient")
+            kernel_correction == "gradient", density_term == "riemann_limited")
 
 
 @lru_cache(maxsize=None)
@@ -143,8 +149,9 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
     "gather"``.
     """
     (kid, use_laminar, use_sps, use_artificial, use_riemann, use_delta, use_fourtakas,
-     use_shepard_kc, use_gradient_kc) = _term_switches(kernel, viscosity, density_term,
-                                                       kernel_correction)
+     use_shepard_kc, use_gradient_kc, use_limiter) = _term_switches(
+        kernel, viscosity, density_term, kernel_correction)
+    eta = RIEMANN_LIMITER_ETA
 
     @njit(parallel=True, cache=True, fastmath=True, error_model="numpy")
     def interact(x, z, u, w, rho, p, mass, kind, txx, txz, tzz,
@@ -263,6 +270,11 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
                         inv_z = 1.0 / (z_imp_a + z_imp_b)
                         u_star += ((pl_a - p_lag[b]) - (p_a - p[b])) * inv_z
                         p_star += z_imp_a * z_imp_b * ((ln_a - ln_b) - (un_a - un_b)) * inv_z
+                        if use_limiter:
+                            jump = ln_a - ln_b
+                            p_star -= z_imp_a * z_imp_b * jump * inv_z * (
+                                1.0 - riemann_dissipation_limiter(jump, z_imp_a, z_imp_b,
+                                                                  rho_a, rho[b], eta))
                         # u_a - u*: only the part along e meets ∇W (which is along e)
                         dn = un_a - u_star
                         d_rho += riemann_continuity(v_b, rho_a, dn * ex, dn * ez, gx, gz)
@@ -393,8 +405,9 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
     to round-off (tested).
     """
     (kid, use_laminar, use_sps, use_artificial, use_riemann, use_delta, use_fourtakas,
-     use_shepard_kc, use_gradient_kc) = _term_switches(kernel, viscosity, density_term,
-                                                       kernel_correction)
+     use_shepard_kc, use_gradient_kc, use_limiter) = _term_switches(
+        kernel, viscosity, density_term, kernel_correction)
+    eta = RIEMANN_LIMITER_ETA
     reach = CELL_REACH
     # accumulator rows: 0-5 always (drho, ax, az, xu, xw, cv), then the velocity gradient
     # (SPS) and the correction moments only when used, so memory stays small per thread
@@ -559,6 +572,11 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                             inv_z = 1.0 / (z_a + z_b)
                             u_star += ((pl_a - p_lag[b]) - (p_a - p[b])) * inv_z
                             p_star += z_a * z_b * ((ln_a - ln_b) - (un_a - un_b)) * inv_z
+                            if use_limiter:
+                                jump = ln_a - ln_b
+                                p_star -= z_a * z_b * jump * inv_z * (
+                                    1.0 - riemann_dissipation_limiter(jump, z_a, z_b, rho_a,
+                                                                      rho_b, eta))
                             a_drho += riemann_continuity(v_b, rho_a, (un_a - u_star) * ex,
                                                                (un_a - u_star) * ez, gax, gaz)
                             acc[c, kk, 0] += riemann_continuity(v_a, rho_b, (u_star - un_b) * ex,

@@ -19,7 +19,6 @@ from __future__ import annotations
 import math
 import time as _time
 from dataclasses import dataclass
-from pathlib import Path
 
 import numba
 import numpy as np
@@ -96,7 +95,7 @@ class Simulation:
         h = ph["coef_h"] * math.sqrt(2.0) * dx
         g = ph["gravity"]
         c0 = ph["c0"] if ph["c0"] > 0 else ph["coef_c"] * math.sqrt(g * lay.height_scale)
-        self.constants = k = Constants(
+        self.constants = Constants(
             dx=dx, h=h, c0=c0, rho0=RHO0, gamma=TAIT_GAMMA, b_tait=c0 * c0 * RHO0 / TAIT_GAMMA,
             mass=RHO0 * lay.particle_volume, gravity=g, xsph=ph["xsph"], cfl=ph["cfl"],
             nu0=ph["nu"], alpha=ph["alpha"], z_swl=lay.still_water_level, h0=lay.depth,
@@ -157,8 +156,10 @@ class Simulation:
         self.integrator.prepare(pa)
         self._pairwise = case.run["neighbour_loop"] == "pairs"
         factory = make_pair_interaction if self._pairwise else make_interaction
-        self._interact = factory(ph["kernel"], ph["viscosity"],
-                                 LOOP_DENSITY_TERMS[ph["density_filter"]],
+        density_term = LOOP_DENSITY_TERMS[ph["density_filter"]]
+        if ph["riemann_limiter"]:
+            density_term = "riemann_limited"
+        self._interact = factory(ph["kernel"], ph["viscosity"], density_term,
                                  self._kernel_correction)
         self.forces: dict[str, np.ndarray] = {}
         self.time = 0.0

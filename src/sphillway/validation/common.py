@@ -37,6 +37,11 @@ SCHEMES: dict[str, dict] = {
     "riemann": {"physics": {"density_filter": "riemann"}},
     "kernel_correction+riemann": {"physics": {"kernel_correction": "kernel",
                                               "density_filter": "riemann"}},
+    # beyond the study: the Riemann solver with the Zhang et al. (2017) limiter
+    "riemann_limited": {"physics": {"density_filter": "riemann", "riemann_limiter": True}},
+    "kernel_correction+riemann_limited": {"physics": {"kernel_correction": "kernel",
+                                                      "density_filter": "riemann",
+                                                      "riemann_limiter": True}},
     "delta": {"physics": {"density_filter": "delta"}},
     "delta_fourtakas": {"physics": {"density_filter": "delta_fourtakas"}},
     "kernel_correction+delta_fourtakas": {"physics": {"kernel_correction": "kernel",
@@ -98,6 +103,29 @@ def run_case(case: Case, path, log=None) -> dict:
             "particles_initial": n0, "particles": sim.particles.n,
             "n_in": ob.n_in if ob else 0, "n_out": ob.n_out if ob else 0,
             "n_out_inlet": ob.n_out_inlet if ob else 0, "error": error}
+
+
+def run_steady(case: Case, path, analyse, meta: dict, window, log=None) -> dict:
+    """Run a steady validation case and analyse its last ``window`` seconds (s).
+
+    ``analyse(path, t_from)`` returns the analysis dict; ``meta`` is the start of the result.
+    A run the guard stopped is marked ``failed`` and, if it lasted longer than ``window``,
+    analysed over the window before the stop (an analysis error is then tolerated, since
+    the frames may not be steady).  Writes ``<path>.json`` beside the HDF5 file."""
+    path = Path(path)
+    run = run_case(case, path, log=log)
+    t_end = case.run["t_end"]
+    res = {**meta, "physics": case.physics, "geometry": case.geometry, "run": run}
+    res["failed"] = bool(run["error"]) or run["t"] < t_end - 1e-9
+    t_last = run["t"] if res["failed"] else t_end
+    if t_last > window:
+        try:
+            res.update(analyse(path, t_last - window))
+        except (ValueError, KeyError):
+            if not res["failed"]:
+                raise
+    write_json(path.with_suffix(".json"), res)
+    return res
 
 
 def frame_window(path, t_from, t_to=math.inf):

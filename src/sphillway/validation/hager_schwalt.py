@@ -27,7 +27,8 @@ the last frames of a run long enough to be steady (:mod:`sphillway.analysis`):
 * the free surface over the crest and the crest bottom pressure (Oger box).
 
 The study's draining-tank set-up (tank 4.82 m filled to 0.375 m above the crest, SPEC §2) is
-:func:`weir_tank_case`, for a like-for-like comparison; it is never steady.
+:func:`weir_tank_case`, for a like-for-like comparison; it is never steady, and
+:func:`analyse_draining_tank` reads its discharge errors window by window as the head falls.
 
 Coordinates as in :mod:`sphillway.geometry.weir`: origin at the foot of the upstream face,
 crest from ``x = 0`` to ``x = 0.5`` m at ``z = 0.401`` m.
@@ -45,12 +46,12 @@ from .. import hydraulics as hy
 from ..analysis import (Sampler, critical_section, crest_free_surface, read_output,
                         upstream_head, wall_pressure)
 from ..case import Case
-from .common import (DEFAULT_SCHEME, frame_window, read_data, run_case, scheme_options,
-                     write_json)
+from .common import DEFAULT_SCHEME, frame_window, read_data, run_steady, scheme_options
 
 __all__ = ["WEIR_HEIGHT", "CREST_LENGTH", "measured", "experimental_discharge",
            "approach_level", "default_reach", "upstream_section", "UPSTREAM_SECTION",
-           "weir_case", "weir_tank_case", "analyse_weir", "run_weir", "STEADY_DEFAULTS"]
+           "weir_case", "weir_tank_case", "analyse_weir", "analyse_draining_tank", "run_weir",
+           "STEADY_DEFAULTS"]
 
 WEIR_HEIGHT = 0.401  # m
 CREST_LENGTH = 0.5  # m
@@ -235,6 +236,35 @@ def analyse_weir(path, t_from, t_to=math.inf, *, upstream_x=None, series_from=0.
             "crest_free_surface": fs, "crest_pressure": cp, "series": series}
 
 
+def analyse_draining_tank(path, t_from=1.0, window=0.5):
+    """Quasi-steady discharge errors of a draining-tank run (:func:`weir_tank_case`, the
+    study's set-up): the per-frame crest discharge ``q`` and upstream head ``H_o`` from
+    ``t_from`` (s) on, averaged over consecutive windows of ``window`` seconds, each window's
+    ``error = (q - q_exp(H_o))/q_exp(H_o)`` as for the steady runs.  Windows whose mean head
+    lies outside Hager & Schwalt's measured range (0.0607-0.2047 m) are marked
+    ``in_range = False`` (``q_exp`` extrapolated there).  Returns ``{"path", "dx",
+    "t_from", "window", "windows": [{"t", "H_o", "q", "q_exp_at_H", "error",
+    "in_range"}, ...]}``."""
+    idx = frame_window(path, t_from)
+    if not idx:
+        raise ValueError(f"{path}: no frame after t = {t_from} s")
+    out = read_output(path, frames=idx)
+    sampler = Sampler(out.h, out.mass, out.rho0, out.kernel)
+    series = _series(out.frames, out.geometry, sampler, out.dx)
+    t, q, H = (np.array(series[k]) for k in ("t", "q", "H_o"))
+    H_meas = measured()[0]
+    windows = []
+    for b in np.unique(np.floor((t - t_from) / window + 1e-9)):
+        sel = np.floor((t - t_from) / window + 1e-9) == b
+        qm, Hm = float(np.mean(q[sel])), float(np.mean(H[sel]))
+        q_exp = experimental_discharge(Hm) if Hm > 0 else math.nan
+        windows.append({"t": float(np.mean(t[sel])), "H_o": Hm, "q": qm, "q_exp_at_H": q_exp,
+                        "error": (qm - q_exp) / q_exp,
+                        "in_range": bool(H_meas[0] <= Hm <= H_meas[-1])})
+    return {"path": str(path), "dx": out.dx, "t_from": t_from, "window": window,
+            "windows": windows}
+
+
 def run_weir(H_o, dx, out_dir, scheme=DEFAULT_SCHEME, *, window=None, log=None,
              name=None, **case_kw) -> dict:
     """Build (:func:`weir_case`), run and analyse one steady weir case; writes
@@ -246,24 +276,10 @@ def run_weir(H_o, dx, out_dir, scheme=DEFAULT_SCHEME, *, window=None, log=None,
     name = name or f"weir_H{H_o:.4f}_dx{dx:g}"
     h5 = out_dir / f"{name}.h5"
     case = weir_case(H_o, dx, scheme, path=h5, **case_kw)
-    run = run_case(case, h5, log=log)
-    window = STEADY_DEFAULTS["window"] if window is None else window
-    t_end = case.run["t_end"]
-    res = {"name": name, "H_o_exp": H_o, "q_exp": experimental_discharge(H_o),
-           "q_in": case.geometry["inflow_q"], "control": case.geometry["inflow_control"],
-           "dx": dx,
-           "scheme": scheme if isinstance(scheme, str) else "custom",
-           "physics": case.physics, "geometry": case.geometry, "run": run}
-    if run["error"] or run["t"] < t_end - 1e-9:
-        res["failed"] = True
-        if run["t"] > 0.5:
-            try:
-                res.update(analyse_weir(h5, max(run["t"] - window, 0.0),
-                                        upstream_x=upstream_section(H_o)))
-            except (ValueError, KeyError):
-                pass
-    else:
-        res["failed"] = False
-        res.update(analyse_weir(h5, t_end - window, upstream_x=upstream_section(H_o)))
-    write_json(out_dir / f"{name}.json", res)
-    return res
+    meta = {"name": name, "H_o_exp": H_o, "q_exp": experimental_discharge(H_o),
+            "q_in": case.geometry["inflow_q"], "control": case.geometry["inflow_control"],
+            "dx": dx, "scheme": scheme if isinstance(scheme, str) else "custom"}
+    upstream_x = upstream_section(H_o)
+    return run_steady(case, h5, lambda path, t_from: analyse_weir(path, t_from,
+                                                                 upstream_x=upstream_x),
+                      meta, STEADY_DEFAULTS["window"] if window is None else window, log)

@@ -34,7 +34,7 @@ from ..analysis import (Sampler, critical_section, read_output, step_edge_analys
                         upstream_head)
 from ..case import Case
 from ..open_boundaries import head_from_discharge
-from .common import DEFAULT_SCHEME, frame_window, read_data, run_case, scheme_options, write_json
+from .common import DEFAULT_SCHEME, frame_window, read_data, run_steady, scheme_options
 
 __all__ = ["SPILLWAY_HEIGHT", "H_S", "L_S", "THETA", "measured", "spillway_case",
            "analyse_spillway", "run_spillway", "STEADY_DEFAULTS"]
@@ -162,21 +162,11 @@ def run_spillway(q, dx, out_dir, scheme=DEFAULT_SCHEME, *, window=None, log=None
     name = name or f"spillway_q{q:.4f}_dx{dx:g}"
     h5 = out_dir / f"{name}.h5"
     case = spillway_case(q, dx, scheme, path=h5, **case_kw)
-    run = run_case(case, h5, log=log)
-    window = STEADY_DEFAULTS["window"] if window is None else window
-    t_end = case.run["t_end"]
-    res = {"name": name, "q_target": q, "control": case.geometry["inflow_control"], "dx": dx,
-           "scheme": scheme if isinstance(scheme, str) else "custom",
-           "physics": case.physics, "geometry": case.geometry, "run": run}
-    res["failed"] = bool(run["error"]) or run["t"] < t_end - 1e-9
-    t_last = run["t"] if res["failed"] else t_end
-    if t_last > window:
-        try:
-            if q_ref is None and res["control"] == "discharge":
-                q_ref = q
-            res.update(analyse_spillway(h5, t_last - window, q_ref=q_ref))
-        except (ValueError, KeyError):
-            if not res["failed"]:
-                raise
-    write_json(out_dir / f"{name}.json", res)
-    return res
+    control = case.geometry["inflow_control"]
+    meta = {"name": name, "q_target": q, "control": control, "dx": dx,
+            "scheme": scheme if isinstance(scheme, str) else "custom"}
+    if q_ref is None and control == "discharge":
+        q_ref = q
+    return run_steady(case, h5, lambda path, t_from: analyse_spillway(path, t_from,
+                                                                     q_ref=q_ref),
+                      meta, STEADY_DEFAULTS["window"] if window is None else window, log)

@@ -1,0 +1,131 @@
+"""Hager & Schwalt (1994) weir in the 2013 study's own set-up: the 4.82 m tank filled at rest
+to 0.375 m above the crest, draining over the weir (SPEC §2; issue 7, "also offer the study's
+draining-tank set-up for a like-for-like comparison").
+
+The head falls as the tank drains, so one run sweeps the heads; the crest discharge and the
+upstream head are read frame by frame and averaged over consecutive windows
+(``sphillway.validation.hager_schwalt.analyse_draining_tank``), and each window's discharge
+error at its head is set beside the study's errors and our steady runs
+(``benchmarks/results/validation/hager_schwalt.json``, if present).
+
+    PYTHONPATH=src python3 benchmarks/validation/draining_tank.py --dx 0.01
+    PYTHONPATH=src python3 benchmarks/validation/draining_tank.py --dx 0.02 --t-end 4 --tag quick
+
+Writes ``draining_tank_dx<DX>[_TAG].csv`` (one row per window), ``.json`` and ``.png`` to
+``--out`` (default ``benchmarks/results/validation``); the run file goes to ``runs/`` and is
+deleted unless ``--keep``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from sphillway.validation import SCHEMES
+from sphillway.validation import hager_schwalt as hs
+from sphillway.validation.common import DEFAULT_SCHEME, run_case, write_csv, write_json
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def figure(res, steady, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    H, _, study = hs.measured()
+    win = res["analysis"]["windows"]
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    ok = [w for w in win if w["in_range"]]
+    out = [w for w in win if not w["in_range"]]
+    ax.plot([w["H_o"] for w in ok], [100 * w["error"] for w in ok], "o-", ms=4,
+            label=f"sphillway, draining tank, dx = {res['dx']:g} m")
+    if out:
+        ax.plot([w["H_o"] for w in out], [100 * w["error"] for w in out], "o", ms=3,
+                mfc="none", color="C0", label="(head outside the measured range)")
+    for dx_s, err in sorted(study.items()):
+        ax.plot(H, err, "s--", ms=4, label=f"2013 study, dx = {dx_s:g} m")
+    for dx_s, rows in sorted(steady.items()):
+        ax.plot([r[0] for r in rows], [r[1] for r in rows], "^:", ms=5,
+                label=f"sphillway, steady inflow reach, dx = {dx_s:g} m")
+    ax.axhline(0.0, color="k", lw=0.8)
+    ax.set_xlabel("upstream head $H_o$ (m)")
+    ax.set_ylabel("discharge error at the simulated head (%)")
+    ax.set_title("Hager & Schwalt weir: draining tank (the study's set-up)")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def steady_errors(out: Path) -> dict:
+    """``{dx: [(H_o sim, error %), ...]}`` of the steady weir runs, where recorded."""
+    f = out / "hager_schwalt.json"
+    if not f.exists():
+        return {}
+    res = {}
+    for r in json.loads(f.read_text()).get("results", []):
+        if not r.get("failed") and r.get("H_o") is not None:
+            res.setdefault(r["dx"], []).append((r["H_o"], 100 * r["error"]))
+    return {k: sorted(v) for k, v in res.items()}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--dx", type=float, default=0.01, help="particle spacing (m)")
+    ap.add_argument("--t-end", type=float, default=16.0,
+                    help="simulated time (s); the head falls to about 0.06 m by 16 s")
+    ap.add_argument("--t-from", type=float, default=1.5,
+                    help="start of the analysis (s): after the start-up surge over the crest")
+    ap.add_argument("--window", type=float, default=0.5, help="averaging window (s)")
+    ap.add_argument("--scheme", default=DEFAULT_SCHEME, choices=sorted(SCHEMES))
+    ap.add_argument("--threads", type=int, default=0)
+    ap.add_argument("--tag", default="")
+    ap.add_argument("--keep", action="store_true", help="keep the HDF5 run file")
+    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "validation"))
+    args = ap.parse_args(argv)
+
+    out = Path(args.out)
+    runs = out / "runs"
+    runs.mkdir(parents=True, exist_ok=True)
+    stem = f"draining_tank_dx{args.dx:g}" + (f"_{args.tag}" if args.tag else "")
+    h5 = runs / f"{stem}.h5"
+    case = hs.weir_tank_case(args.dx, args.scheme, t_end=args.t_end, threads=args.threads,
+                             path=h5)
+    run = run_case(case, h5, log=lambda msg: print(msg, file=sys.stderr, flush=True))
+    if run["error"]:
+        print(f"run stopped: {run['error']}", file=sys.stderr)
+    analysis = hs.analyse_draining_tank(h5, args.t_from, args.window)
+    res = {"dx": args.dx, "scheme": args.scheme, "t_end": args.t_end, "run": run,
+           "physics": case.physics, "analysis": analysis,
+           "command": "PYTHONPATH=src python3 benchmarks/validation/draining_tank.py "
+                      + " ".join(argv if argv is not None else sys.argv[1:])}
+    write_json(out / f"{stem}.json", res)
+    write_csv(out / f"{stem}.csv",
+              [{"t_s": w["t"], "H_o_m": w["H_o"], "q_m2s": w["q"],
+                "q_exp_at_H_m2s": w["q_exp_at_H"], "error_pct": 100 * w["error"],
+                "in_measured_range": w["in_range"]} for w in analysis["windows"]])
+    figure(res, steady_errors(out), out / f"{stem}.png")
+    if not args.keep:
+        for suffix in (".h5", ".xdmf", ".ckpt.h5"):
+            h5.with_suffix("").with_name(h5.stem + suffix).unlink(missing_ok=True)
+    print(f"{'t (s)':>6} {'H_o (m)':>8} {'q (m2/s)':>9} {'error':>7}")
+    for w in analysis["windows"]:
+        flag = "" if w["in_range"] else "  (outside measured heads)"
+        print(f"{w['t']:6.2f} {w['H_o']:8.4f} {w['q']:9.5f} {100 * w['error']:+6.1f}%{flag}")
+    ok = [w["error"] for w in analysis["windows"] if w["in_range"]]
+    if ok:
+        print(f"in the measured range: {100 * np.min(ok):+.1f} ... {100 * np.max(ok):+.1f} %  "
+              f"(wall {run['wall_s']:.0f} s, {run['steps']} steps, "
+              f"{run['particles_initial']} particles)")
+    print(f"wrote {out / stem}.csv, .json, .png")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

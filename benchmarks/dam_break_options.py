@@ -8,7 +8,7 @@ T = t sqrt(2g/L) >= 1, and whether the run finished.
     python benchmarks/dam_break_options.py                       # every variant
     python benchmarks/dam_break_options.py density_filter=riemann boundary=mdbc,density_filter=delta_fourtakas
 
-Writes benchmarks/results/dam_break_options.json.
+Writes benchmarks/results/dam_break_options.json (variants run before and not rerun are kept).
 """
 
 from __future__ import annotations
@@ -32,11 +32,24 @@ VARIANTS = ["default", "kernel_correction=kernel", "kernel_correction=gradient",
             "density_filter=shepard", "density_filter=mls", "density_filter=riemann",
             "density_filter=delta", "density_filter=delta_fourtakas",
             "kernel_correction=kernel,density_filter=riemann",
+            "density_filter=riemann,riemann_limiter=true",
+            "kernel_correction=kernel,density_filter=riemann,riemann_limiter=true",
             "boundary=dynamic", "boundary=mdbc,density_filter=delta_fourtakas"]
 
 
+def _value(text: str):
+    """A case-file value from ``key=value`` text: true/false, a number, else the string."""
+    if text in ("true", "false"):
+        return text == "true"
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
 def run(spec: str) -> dict:
-    physics = dict(kv.split("=") for kv in spec.split(",")) if spec != "default" else {}
+    physics = ({k: _value(v) for k, v in (kv.split("=") for kv in spec.split(","))}
+               if spec != "default" else {})
     case = sphillway.Case.from_dict({
         "case": {"kind": "dam_break"},
         "geometry": {"column_width": L, "column_height": 2 * L, "tank_length": 4 * L,
@@ -72,6 +85,10 @@ def main():
               flush=True)
     path = Path(__file__).parent / "results" / "dam_break_options.json"
     path.parent.mkdir(parents=True, exist_ok=True)
+    # keep the variants not rerun now
+    old = json.loads(path.read_text())["runs"] if path.exists() else []
+    done = {r["variant"] for r in out}
+    out = [r for r in old if r["variant"] not in done] + out
     path.write_text(json.dumps({"reference": KOSHIZUKA_OKA, "runs": out}, indent=2))
     print(f"wrote {path}")
 

@@ -109,15 +109,17 @@ def main(argv=None) -> int:
     write_csv(out / f"{stem}.csv",
               [{"t_s": w["t"], "H_o_m": w["H_o"], "q_m2s": w["q"],
                 "q_exp_at_H_m2s": w["q_exp_at_H"], "error_pct": 100 * w["error"],
+                "q_storage_m2s": w["q_storage"],
                 "in_measured_range": w["in_range"]} for w in analysis["windows"]])
     figure(res, steady_errors(out), out / f"{stem}.png")
     if not args.keep:
         for suffix in (".h5", ".xdmf", ".ckpt.h5"):
             h5.with_suffix("").with_name(h5.stem + suffix).unlink(missing_ok=True)
-    print(f"{'t (s)':>6} {'H_o (m)':>8} {'q (m2/s)':>9} {'error':>7}")
+    print(f"{'t (s)':>6} {'H_o (m)':>8} {'q (m2/s)':>9} {'q stored':>9} {'error':>7}")
     for w in analysis["windows"]:
         flag = "" if w["in_range"] else "  (outside measured heads)"
-        print(f"{w['t']:6.2f} {w['H_o']:8.4f} {w['q']:9.5f} {100 * w['error']:+6.1f}%{flag}")
+        print(f"{w['t']:6.2f} {w['H_o']:8.4f} {w['q']:9.5f} {w['q_storage']:9.5f} "
+              f"{100 * w['error']:+6.1f}%{flag}")
     ok = [w["error"] for w in analysis["windows"] if w["in_range"]]
     if ok:
         print(f"in the measured range: {100 * np.min(ok):+.1f} ... {100 * np.max(ok):+.1f} %  "

@@ -242,24 +242,34 @@ def analyse_draining_tank(path, t_from=1.0, window=0.5):
     ``t_from`` (s) on, averaged over consecutive windows of ``window`` seconds, each window's
     ``error = (q - q_exp(H_o))/q_exp(H_o)`` as for the steady runs.  Windows whose mean head
     lies outside Hager & Schwalt's measured range (0.0607-0.2047 m) are marked
-    ``in_range = False`` (``q_exp`` extrapolated there).  Returns ``{"path", "dx",
-    "t_from", "window", "windows": [{"t", "H_o", "q", "q_exp_at_H", "error",
+    ``in_range = False`` (``q_exp`` extrapolated there).  ``q_storage`` (m²/s) is the rate
+    of fall of the water volume upstream of the discharge section (a least-squares slope over
+    the window), an independent check of the kernel-flux ``q``.  Returns ``{"path", "dx",
+    "t_from", "window", "windows": [{"t", "H_o", "q", "q_exp_at_H", "error", "q_storage",
     "in_range"}, ...]}``."""
     idx = frame_window(path, t_from)
     if not idx:
         raise ValueError(f"{path}: no frame after t = {t_from} s")
     out = read_output(path, frames=idx)
     sampler = Sampler(out.h, out.mass, out.rho0, out.kernel)
-    series = _series(out.frames, out.geometry, sampler, out.dx)
+    geo = out.geometry
+    series = _series(out.frames, geo, sampler, out.dx)
     t, q, H = (np.array(series[k]) for k in ("t", "q", "H_o"))
+    # the water stored upstream of the section q is read at (mid crest, as in _series):
+    # its rate of fall is a second, independent measure of the discharge
+    x_section = geo.crest_x_upstream + 0.5 * geo.crest_length
+    stored = np.array([float(np.sum(out.mass / f.rho[(f.kind == 0) & (f.x < x_section)]))
+                       for f in out.frames])
     H_meas = measured()[0]
     windows = []
     for b in np.unique(np.floor((t - t_from) / window + 1e-9)):
         sel = np.floor((t - t_from) / window + 1e-9) == b
         qm, Hm = float(np.mean(q[sel])), float(np.mean(H[sel]))
         q_exp = experimental_discharge(Hm) if Hm > 0 else math.nan
+        q_store = (-float(np.polyfit(t[sel], stored[sel], 1)[0]) if sel.sum() > 2
+                   else math.nan)
         windows.append({"t": float(np.mean(t[sel])), "H_o": Hm, "q": qm, "q_exp_at_H": q_exp,
-                        "error": (qm - q_exp) / q_exp,
+                        "error": (qm - q_exp) / q_exp, "q_storage": q_store,
                         "in_range": bool(H_meas[0] <= Hm <= H_meas[-1])})
     return {"path": str(path), "dx": out.dx, "t_from": t_from, "window": window,
             "windows": windows}

@@ -39,7 +39,17 @@ def figure(res, steady, path):
 
     H, _, study = hs.measured()
     win = res["analysis"]["windows"]
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, (ax, ax_t) = plt.subplots(1, 2, figsize=(13, 4.5))
+    t = [w["t"] for w in win]
+    ax_t.plot(t, [w["q"] for w in win], "o-", ms=3, label="q, crest flux (m²/s)")
+    ax_t.plot(t, [w["q_storage"] for w in win], "x", ms=5,
+              label="q, fall of the stored water (m²/s)")
+    ax_t.plot(t, [w["q_exp_at_H"] for w in win], "--", label="q_exp(H_o) (m²/s)")
+    ax_t.plot(t, [w["H_o"] for w in win], "s-", ms=3, label="H_o (m)")
+    ax_t.set_xlabel("t (s)")
+    ax_t.set_title("window means: the head and the discharge as the tank drains", fontsize=9)
+    ax_t.legend(fontsize=7)
+    ax_t.grid(alpha=0.3)
     ok = [w for w in win if w["in_range"]]
     out = [w for w in win if not w["in_range"]]
     ax.plot([w["H_o"] for w in ok], [100 * w["error"] for w in ok], "o-", ms=4,
@@ -87,6 +97,8 @@ def main(argv=None) -> int:
     ap.add_argument("--threads", type=int, default=0)
     ap.add_argument("--tag", default="")
     ap.add_argument("--keep", action="store_true", help="keep the HDF5 run file")
+    ap.add_argument("--analyse-only", action="store_true",
+                    help="analyse the kept run file of an earlier run (with --keep) again")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "validation"))
     args = ap.parse_args(argv)
 
@@ -97,14 +109,19 @@ def main(argv=None) -> int:
     h5 = runs / f"{stem}.h5"
     case = hs.weir_tank_case(args.dx, args.scheme, t_end=args.t_end, threads=args.threads,
                              path=h5)
-    run = run_case(case, h5, log=lambda msg: print(msg, file=sys.stderr, flush=True))
-    if run["error"]:
-        print(f"run stopped: {run['error']}", file=sys.stderr)
+    if args.analyse_only:
+        res = json.loads((out / f"{stem}.json").read_text())
+        run = res["run"]
+    else:
+        run = run_case(case, h5, log=lambda msg: print(msg, file=sys.stderr, flush=True))
+        if run["error"]:
+            print(f"run stopped: {run['error']}", file=sys.stderr)
+        res = {"dx": args.dx, "scheme": args.scheme, "t_end": args.t_end, "run": run,
+               "physics": case.physics,
+               "command": "PYTHONPATH=src python3 benchmarks/validation/draining_tank.py "
+                          + " ".join(argv if argv is not None else sys.argv[1:])}
     analysis = hs.analyse_draining_tank(h5, args.t_from, args.window)
-    res = {"dx": args.dx, "scheme": args.scheme, "t_end": args.t_end, "run": run,
-           "physics": case.physics, "analysis": analysis,
-           "command": "PYTHONPATH=src python3 benchmarks/validation/draining_tank.py "
-                      + " ".join(argv if argv is not None else sys.argv[1:])}
+    res["analysis"] = analysis
     write_json(out / f"{stem}.json", res)
     write_csv(out / f"{stem}.csv",
               [{"t_s": w["t"], "H_o_m": w["H_o"], "q_m2s": w["q"],

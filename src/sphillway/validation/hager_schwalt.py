@@ -242,7 +242,8 @@ def analyse_draining_tank(path, t_from=1.0, window=0.5):
     ``t_from`` (s) on, averaged over consecutive windows of ``window`` seconds, each window's
     ``error = (q - q_exp(H_o))/q_exp(H_o)`` as for the steady runs.  Windows whose mean head
     lies outside Hager & Schwalt's measured range (0.0607-0.2047 m) are marked
-    ``in_range = False`` (``q_exp`` extrapolated there).  ``q_storage`` (m²/s) is the rate
+    ``in_range = False`` (``q_exp`` extrapolated there); windows of fewer than three frames
+    are left out.  ``q_storage`` (m²/s) is the rate
     of fall of the water volume upstream of the discharge section (a least-squares slope over
     the window), an independent check of the kernel-flux ``q``.  Returns ``{"path", "dx",
     "t_from", "window", "windows": [{"t", "H_o", "q", "q_exp_at_H", "error", "q_storage",
@@ -264,10 +265,11 @@ def analyse_draining_tank(path, t_from=1.0, window=0.5):
     windows = []
     for b in np.unique(np.floor((t - t_from) / window + 1e-9)):
         sel = np.floor((t - t_from) / window + 1e-9) == b
+        if sel.sum() < 3:  # a last, partial window (the final frame alone) says nothing
+            continue
         qm, Hm = float(np.mean(q[sel])), float(np.mean(H[sel]))
         q_exp = experimental_discharge(Hm) if Hm > 0 else math.nan
-        q_store = (-float(np.polyfit(t[sel], stored[sel], 1)[0]) if sel.sum() > 2
-                   else math.nan)
+        q_store = -float(np.polyfit(t[sel], stored[sel], 1)[0])
         windows.append({"t": float(np.mean(t[sel])), "H_o": Hm, "q": qm, "q_exp_at_H": q_exp,
                         "error": (qm - q_exp) / q_exp, "q_storage": q_store,
                         "in_range": bool(H_meas[0] <= Hm <= H_meas[-1])})

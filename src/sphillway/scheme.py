@@ -125,6 +125,9 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
     The Riemann star state is split accordingly into its impedance-weighted means (current
     state) and its jumps ``Z_a Z_b (U_a - U_b)`` and ``P_a - P_b`` (lagged state); with the
     current state passed as lagged it is exactly :func:`~sphillway.equations.riemann_star_state`.
+    ``density_term = "riemann_limited"`` scales the lagged pressure jump by
+    :func:`~sphillway.equations.riemann_dissipation_limiter` (Zhang et al. 2017, ``η`` =
+    :data:`RIEMANN_LIMITER_ETA`) of the lagged velocity jump.
 
     ``txx, txz, tzz`` are ``τ/ρ²`` (see :func:`sphillway.equations.sps_stress`).  Fluid
     particles get every term; dynamic wall particles (``kind == 1``) only the continuity term;

@@ -40,7 +40,11 @@ def _row_exp(q_target):
 
 def row_of(res):
     e, r = _row_exp(res["q_target"]), res["run"]
-    g = res.get
+
+    def g(key, default):  # JSON stores NaN as null
+        v = res.get(key, default)
+        return default if v is None else v
+
     return {
         "dx_m": res["dx"], "scheme": res["scheme"], "hc_over_hs": e["hc_over_hs"],
         "q_exp_m2s": e["q_exp_m2s"], "q_sim_m2s": g("q", math.nan),

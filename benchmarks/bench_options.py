@@ -7,6 +7,8 @@ stepping loop / (particles x steps).
 
     python benchmarks/bench_options.py                  # 40k particles, 2 threads
     python benchmarks/bench_options.py --size 20000 --steps 100 --threads 1
+    python benchmarks/bench_options.py --threads 1 --only density_filter=riemann \
+        "density_filter=riemann, riemann_limiter" --json /tmp/riemann.json
 
 Writes JSON (default benchmarks/results/bench_options.json) and prints a table.
 """
@@ -38,6 +40,8 @@ VARIANTS = {
     "lattice=staggered": {"lattice": "staggered"},
     "kernel+riemann (the study's choice)": {"kernel_correction": "kernel",
                                             "density_filter": "riemann"},
+    "density_filter=riemann, riemann_limiter": {"density_filter": "riemann",
+                                                "riemann_limiter": True},
 }
 
 
@@ -72,6 +76,8 @@ def main():
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--json", default=str(Path(__file__).parent / "results" /
                                           "bench_options.json"))
+    ap.add_argument("--only", nargs="+", default=None, metavar="VARIANT",
+                    help="time only these variants (the base 'none' always runs first)")
     args = ap.parse_args()
     import numba
 
@@ -82,6 +88,11 @@ def main():
     base = None
     rows = [(name, {**SCHEMES["default"], **v}) for name, v in VARIANTS.items()]
     rows.append(("dualsphysics-like scheme", SCHEMES["dualsphysics"]))
+    if args.only:
+        unknown = sorted(set(args.only) - {name for name, _ in rows})
+        if unknown:
+            ap.error(f"unknown variant(s) {unknown}; allowed: {[n for n, _ in rows]}")
+        rows = [r for r in rows if r[0] == "none" or r[0] in args.only]
     for name, physics in rows:
         physics = dict(physics)
         lattice = physics.pop("lattice", "cartesian")

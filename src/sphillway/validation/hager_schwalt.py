@@ -243,9 +243,9 @@ def analyse_draining_tank(path, t_from=1.0, window=0.5):
     ``error = (q - q_exp(H_o))/q_exp(H_o)`` as for the steady runs.  Windows whose mean head
     lies outside Hager & Schwalt's measured range (0.0607-0.2047 m) are marked
     ``in_range = False`` (``q_exp`` extrapolated there); windows of fewer than three frames
-    are left out.  ``q_storage`` (m²/s) is the rate
-    of fall of the water volume upstream of the discharge section (a least-squares slope over
-    the window), an independent check of the kernel-flux ``q``.  Returns ``{"path", "dx",
+    are left out.  ``q_storage`` (m²/s) is the rate of fall of the water volume upstream of
+    the discharge section (a least-squares slope over the window), an independent check of
+    the kernel-flux ``q``.  Returns ``{"path", "dx",
     "t_from", "window", "windows": [{"t", "H_o", "q", "q_exp_at_H", "error", "q_storage",
     "in_range"}, ...]}``."""
     idx = frame_window(path, t_from)

@@ -134,11 +134,12 @@ def test_riemann_dissipation_limiter_zhang_2017():
     rho_a, rho_b, c_a, c_b = 1000.0, 1010.0, 20.0, 21.0
     z_a, z_b = rho_a * c_a, rho_b * c_b
     c_mean = (z_a + z_b) / (rho_a + rho_b)
-    assert riemann_dissipation_limiter(-0.5, z_a, z_b, rho_a, rho_b, 3.0) == 0.0  # receding
-    assert riemann_dissipation_limiter(0.0, z_a, z_b, rho_a, rho_b, 3.0) == 0.0
-    assert riemann_dissipation_limiter(0.4, z_a, z_b, rho_a, rho_b, 3.0) == pytest.approx(
-        3.0 * 0.4 / c_mean, rel=1e-14)
-    assert riemann_dissipation_limiter(50.0, z_a, z_b, rho_a, rho_b, 3.0) == 1.0  # capped
+    args = (rho_a + rho_b, 1.0 / (z_a + z_b), 3.0)
+    assert riemann_dissipation_limiter(-0.5, *args) == 0.0  # receding
+    assert riemann_dissipation_limiter(0.0, *args) == 0.0
+    assert riemann_dissipation_limiter(0.4, *args) == pytest.approx(3.0 * 0.4 / c_mean,
+                                                                    rel=1e-14)
+    assert riemann_dissipation_limiter(50.0, *args) == 1.0  # capped
 
 
 def test_riemann_pair_terms_reduce_to_standard_for_equal_states():

@@ -150,21 +150,20 @@ def riemann_star_state(u_a, u_b, p_a, p_b, z_a, z_b):
 
 
 @njit(inline="always", cache=True)
-def riemann_dissipation_limiter(du_n, z_a, z_b, rho_a, rho_b, eta):
+def riemann_dissipation_limiter(du_n, rho_sum, inv_z_sum, eta):
     """Low-dissipation limiter of Zhang, Hu & Adams (2017) for the pressure jump of
     :func:`riemann_star_state`, as the factor ``β/c̄`` that multiplies
     ``Z_a Z_b (U_a - U_b)/(Z_a + Z_b)``::
 
         β = min(η max(U_a - U_b, 0), c̄),   c̄ = (Z_a + Z_b)/(ρ_a + ρ_b)
 
-    ``du_n = U_a - U_b`` (m/s, positive for approaching particles), ``η`` dimensionless (3).
-    The acoustic jump acts like an artificial viscosity with coefficient about 1 (its
-    velocity scale is the sound speed); with the limiter its scale is ``η`` times the
-    velocity jump itself, and receding pairs (``U_a < U_b``) get none.  Returns a number
-    in ``[0, 1]``."""
-    if du_n <= 0.0:
-        return 0.0
-    return min(eta * du_n * (rho_a + rho_b) / (z_a + z_b), 1.0)
+    ``du_n = U_a - U_b`` (m/s, positive for approaching particles), ``rho_sum = ρ_a + ρ_b``
+    (kg/m³), ``inv_z_sum = 1/(Z_a + Z_b)`` (m²s/kg, already at hand in the pair loop), ``η``
+    dimensionless (3).  The acoustic jump acts like an artificial viscosity with coefficient
+    about 1 (its velocity scale is the sound speed); with the limiter its scale is ``η``
+    times the velocity jump itself, and receding pairs (``U_a < U_b``) get none.  Returns a
+    number in ``[0, 1]``; written without a branch so that the pair loop stays straight."""
+    return min(eta * max(du_n, 0.0) * rho_sum * inv_z_sum, 1.0)
 
 
 @njit(inline="always", cache=True)

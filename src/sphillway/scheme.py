@@ -276,8 +276,8 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
                         if use_limiter:
                             jump = ln_a - ln_b
                             p_star -= z_imp_a * z_imp_b * jump * inv_z * (
-                                1.0 - riemann_dissipation_limiter(jump, z_imp_a, z_imp_b,
-                                                                  rho_a, rho[b], eta))
+                                1.0 - riemann_dissipation_limiter(jump, rho_a + rho[b], inv_z,
+                                                                  eta))
                         # u_a - u*: only the part along e meets ∇W (which is along e)
                         dn = un_a - u_star
                         d_rho += riemann_continuity(v_b, rho_a, dn * ex, dn * ez, gx, gz)
@@ -578,8 +578,8 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                             if use_limiter:
                                 jump = ln_a - ln_b
                                 p_star -= z_a * z_b * jump * inv_z * (
-                                    1.0 - riemann_dissipation_limiter(jump, z_a, z_b, rho_a,
-                                                                      rho_b, eta))
+                                    1.0 - riemann_dissipation_limiter(jump, rho_a + rho_b,
+                                                                      inv_z, eta))
                             a_drho += riemann_continuity(v_b, rho_a, (un_a - u_star) * ex,
                                                                (un_a - u_star) * ez, gax, gaz)
                             acc[c, kk, 0] += riemann_continuity(v_a, rho_b, (u_star - un_b) * ex,

@@ -189,6 +189,30 @@ def test_riemann_loop_equals_standard_loop_for_equal_states():
         assert np.abs(b["drho"]).max() < 1e-8
 
 
+def test_riemann_limiter_removes_the_jump_between_receding_particles():
+    """A uniformly expanding blob (u = k (r - r0), equal densities and pressures): every pair
+    recedes, so the limited Riemann solver's momentum equals the standard scheme's, while
+    the acoustic one's does not (its jump ``Z_a Z_b (U_a - U_b)/(Z_a + Z_b)`` is negative
+    for every pair)."""
+    sims = [_blob_sim({"density_filter": df, "viscosity": "laminar", **extra})
+            for df, extra in (("none", {}), ("riemann", {}),
+                              ("riemann", {"riemann_limiter": True}))]
+    for s in sims:
+        pa = s.particles
+        pa.u[:] = pa.u_old[:] = 0.5 * (pa.x - pa.x.mean())
+        pa.w[:] = pa.w_old[:] = 0.5 * (pa.z - pa.z.mean())
+        pa.rho[:] = pa.rho_old[:] = 1001.0
+        pa.p[:] = s.constants.b_tait * ((1001.0 / 1000.0) ** 7 - 1.0)
+        s.evaluate()
+    std, acoustic, limited = (s.forces for s in sims)
+    # laminar viscosity is linear in u and the same in all three; compare the whole force
+    scale = np.abs(std["ax"]).max()
+    assert scale > 1.0
+    assert np.abs(acoustic["ax"] - std["ax"]).max() > 1e-3 * scale
+    for key in ("ax", "az"):
+        assert np.abs(limited[key] - std[key]).max() <= 1e-10 * scale
+
+
 @pytest.mark.parametrize("filt", ["shepard", "mls"])
 def test_filters_applied_every_filter_interval_to_fluid_only(filt):
     sim = _blob_sim({"density_filter": filt, "filter_interval": 5})

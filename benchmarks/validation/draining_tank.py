@@ -107,12 +107,14 @@ def main(argv=None) -> int:
     runs.mkdir(parents=True, exist_ok=True)
     stem = f"draining_tank_dx{args.dx:g}" + (f"_{args.tag}" if args.tag else "")
     h5 = runs / f"{stem}.h5"
-    case = hs.weir_tank_case(args.dx, args.scheme, t_end=args.t_end, threads=args.threads,
-                             path=h5)
     if args.analyse_only:
+        if not (h5.exists() and (out / f"{stem}.json").exists()):
+            ap.error(f"--analyse-only needs {h5} and {out / stem}.json from a run with --keep")
         res = json.loads((out / f"{stem}.json").read_text())
         run = res["run"]
     else:
+        case = hs.weir_tank_case(args.dx, args.scheme, t_end=args.t_end, threads=args.threads,
+                                 path=h5)
         run = run_case(case, h5, log=lambda msg: print(msg, file=sys.stderr, flush=True))
         if run["error"]:
             print(f"run stopped: {run['error']}", file=sys.stderr)
@@ -131,7 +133,7 @@ def main(argv=None) -> int:
     figure(res, steady_errors(out), out / f"{stem}.png")
     if not args.keep:
         for suffix in (".h5", ".xdmf", ".ckpt.h5"):
-            h5.with_suffix("").with_name(h5.stem + suffix).unlink(missing_ok=True)
+            (runs / f"{stem}{suffix}").unlink(missing_ok=True)
     print(f"{'t (s)':>6} {'H_o (m)':>8} {'q (m2/s)':>9} {'q stored':>9} {'error':>7}")
     for w in analysis["windows"]:
         flag = "" if w["in_range"] else "  (outside measured heads)"

@@ -14,7 +14,6 @@ import time
 from importlib import resources
 from pathlib import Path
 
-
 from ..analysis.report import jsonable
 from ..case import Case
 from ..simulation import Simulation, SimulationError

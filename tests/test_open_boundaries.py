@@ -368,7 +368,8 @@ def test_level_controlled_inflow_follows_the_flow():
     for _ in range(200):
         sim.step()
     pa = sim.particles
-    h_m = ob._column_depth(pa, ob.x_in + sphillway.open_boundaries.LEVEL_PROBE * ob.dx)
+    h_m = ob._column_depth(pa, ob.x_in + ob.level_probe)
+    assert ob.level_probe == pytest.approx(max(12 * ob.dx, 0.2 * ob.depth))
     assert abs(h_m - ob.depth) < 0.1 * ob.depth and abs(ob.level - ob.depth) < 0.1 * ob.depth
     gain = math.sqrt(G / ob.depth_volume)
     assert ob.u_in == pytest.approx(max(0.0, ob.u_integral + gain * (ob.depth_volume - ob.level)),
@@ -384,6 +385,33 @@ def test_level_controlled_inflow_follows_the_flow():
             _weir_sim(upstream="inflow", inflow_control="level", **bad)
     with pytest.raises(CaseError, match=r"geometry\.inflow_control"):
         _weir_sim(tank_length=0.6, inflow_control="level")
+
+
+def test_reach_floor_raises_the_inflow_reach():
+    """``reach_floor``: the reach floor, the buffer and the fluid start that high; the inflow
+    sees a weir ``weir_height - reach_floor`` high (its critical-flow q includes the larger
+    approach velocity); the upstream-head section measures from the raised floor."""
+    sim = _weir_sim(upstream="inflow", inflow_head=0.1, reach_floor=0.12, reach_length=0.6)
+    ob, pa, lay = sim.open_boundaries, sim.particles, sim.layout
+    assert ob.z_bottom == pytest.approx(0.12)
+    assert ob.depth == pytest.approx(0.18)  # 0.2 - 0.12 + 0.1, whole rows of 0.02 m
+    assert ob.q == pytest.approx(discharge_from_head(0.1, 0.08, G), rel=1e-12)
+    assert ob.q > discharge_from_head(0.1, 0.2, G)
+    walls = lay.walls[0]
+    assert walls[0, 1] == pytest.approx(0.12) and walls[1].tolist() == pytest.approx([0, 0.12])
+    fluid = pa.kind == FLUID
+    assert pa.z[fluid].min() == pytest.approx(0.12 + 0.5 * 0.02)  # cell centres above it
+    assert pa.z[pa.kind == BUFFER].min() == pytest.approx(0.12 + 0.5 * 0.02)
+    assert lay.hydraulic["bottom_z"] == pytest.approx(0.12)
+    assert (pa.kind == FLUID).sum() < (_weir_sim(upstream="inflow", inflow_head=0.1,
+                                                 reach_length=0.6).particles.kind == FLUID).sum()
+    for _ in range(20):
+        sim.step()
+    sim.check()
+    for bad in (dict(upstream="inflow", inflow_head=0.1, reach_floor=0.15),  # < 3 dx below
+                dict(tank_length=0.6, reach_floor=0.1)):
+        with pytest.raises(CaseError, match=r"geometry\.reach_floor"):
+            _weir_sim(**bad)
 
 
 def test_outlet_reach_moves_the_deletion_line():

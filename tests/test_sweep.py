@@ -15,6 +15,7 @@ import time
 import pytest
 
 from sphillway.cli import main
+from sphillway.open_boundaries import head_from_discharge
 from sphillway.sweep import (SweepError, default_workers, load_sweep, run_sweep,
                              sweep_from_dict, thesis_tasks)
 
@@ -173,6 +174,22 @@ def test_thesis_tasks_three_discharges_in_the_skimming_range():
                                               ** 0.5, rel=1e-3)
 
 
+def test_approach_factor_raises_the_reach_floor():
+    """``approach_factor``: the reach floor at a whole dx about factor x level below the crest,
+    the level from the critical-flow head over that lower weir; 0 keeps the flume floor."""
+    dx = 0.01
+    (flat,) = thesis_tasks(["G2-H05-2.0"], dx, 5.0, hc_over_hs=[6.5])
+    (raised,) = thesis_tasks(["G2-H05-2.0"], dx, 5.0, hc_over_hs=[6.5], approach_factor=1.0)
+    assert flat["parameters"]["reach_floor"] == flat["case"]["geometry"]["reach_floor"] == 0
+    p = raised["parameters"]
+    floor = raised["case"]["geometry"]["reach_floor"]
+    assert floor == p["reach_floor"] and abs(floor / dx - round(floor / dx)) < 1e-9
+    assert 0 <= (p["crest_height"] - floor) - flat["parameters"]["level"] < dx
+    assert p["level"] == pytest.approx(1.05 * head_from_discharge(
+        p["q_target"], p["crest_height"] - floor, 9.81), rel=1e-9)
+    assert p["level"] < flat["parameters"]["level"]  # the approach velocity head counts
+
+
 def test_example_sweeps_are_valid():
     from pathlib import Path
 
@@ -180,3 +197,8 @@ def test_example_sweeps_are_valid():
     night, fine = load_sweep(d / "thesis_night.toml"), load_sweep(d / "thesis_dx0005.toml")
     assert len(night.tasks) == len(fine.tasks) == 78
     assert night.settings["dx"] == 0.01 and fine.settings["dx"] == 0.005
+    # the cavitation sweep: exactly the group-2 tasks of the night sweep, same cases
+    cav = load_sweep(d / "thesis_cavitation.toml")
+    group2 = {t["name"]: t["case"] for t in night.tasks if t["parameters"]["group"] == 2}
+    assert len(cav.tasks) == len(group2) == 24
+    assert {t["name"]: t["case"] for t in cav.tasks} == group2

@@ -91,7 +91,7 @@ from .particles import BUFFER, FLUID, WALL
 __all__ = ["Inflow", "Outflow", "OpenBoundarySpec", "OpenBoundaries", "buffer_layers",
            "discharge_from_head", "head_from_discharge", "MAX_BUFFER_LAYERS",
            "floor_beyond_buffer", "OUTFLOW_MODES", "INFLOW_CONTROLS", "LEVEL_RELAXATION",
-           "LEVEL_INTEGRAL", "LEVEL_PROBE"]
+           "LEVEL_INTEGRAL", "LEVEL_PROBE", "LEVEL_PROBE_DEPTH"]
 
 #: most buffer layers any smoothing length allowed by the case file needs
 #: (``physics.coef_h <= 2``: ``2h/dx <= 5.66``)
@@ -99,10 +99,16 @@ MAX_BUFFER_LAYERS = 8
 OUTFLOW_MODES = ("delete", "buffer")
 INFLOW_CONTROLS = ("discharge", "level")
 #: ``control = "level"``: filter time (s) of the measured level, integral time (s) of the
-#: level controller, and the distance (in dx) past the inlet line where the level is measured
+#: level controller, and the distance past the inlet line where the level is measured: at
+#: least ``LEVEL_PROBE`` dx and ``LEVEL_PROBE_DEPTH`` times the buffer depth.  Why the depth:
+#: the buffer pushes its whole column like a piston wavemaker, whose local (evanescent)
+#: disturbance decays over a fraction of the depth, not of dx; a probe inside it makes the
+#: controller answer its own push (measured on a 1.7 m deep group-2 reach at dx = 0.01 m,
+#: probe 0.12 m: the inflow stopped for 0.25-0.4 s at a time and q swung by a factor of two).
 LEVEL_RELAXATION = 0.05
 LEVEL_INTEGRAL = 0.5
 LEVEL_PROBE = 12.0
+LEVEL_PROBE_DEPTH = 0.2
 
 
 def buffer_layers(h: float, dx: float) -> int:
@@ -170,7 +176,8 @@ class Inflow:
     ``control = "discharge"`` (default) injects ``q``.  ``control = "level"`` holds the
     level of the reach near the inlet at the buffer depth ``d_r`` and lets the discharge
     follow the flow, like a reservoir at that level: the depth ``h_m`` of the fluid is
-    measured :data:`LEVEL_PROBE` ``dx`` downstream of the inlet line (fluid volume ``m/ρ``
+    measured ``max(LEVEL_PROBE dx, LEVEL_PROBE_DEPTH d_r)`` downstream of the inlet line
+    (:data:`LEVEL_PROBE`, :data:`LEVEL_PROBE_DEPTH`; fluid volume ``m/ρ``
     per unit length under a smooth window 8 ``dx`` wide, filtered with the time constant
     :data:`LEVEL_RELAXATION`), and the buffer velocity follows a proportional-integral law
     on the level error ``e = d_r - h_m``,
@@ -308,6 +315,7 @@ class OpenBoundaries:
             self.u_in = q / self.depth_volume  # level control: the critical-flow estimate
             self.u_integral = self.u_in  # level control: integral part and filtered level
             self.level = self.depth_volume
+            self.level_probe = max(LEVEL_PROBE * k.dx, LEVEL_PROBE_DEPTH * self.depth)  # m
             self.froude = q / self.depth_volume / math.sqrt(k.gravity * self.depth) if k.gravity > 0 \
                 else math.inf
             i = np.arange(self.layers)
@@ -422,7 +430,7 @@ class OpenBoundaries:
         dt = sim.dt
         if not dt > 0:
             return
-        h_m = self._column_depth(sim.particles, self.x_in + LEVEL_PROBE * self.dx)
+        h_m = self._column_depth(sim.particles, self.x_in + self.level_probe)
         self.level += min(1.0, dt / LEVEL_RELAXATION) * (h_m - self.level)
         gain = math.sqrt(self._k.gravity / self.depth_volume)
         e = self.depth_volume - self.level

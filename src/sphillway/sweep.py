@@ -112,6 +112,10 @@ SWEEP_SCHEMA: dict[str, Key] = {
                         doc="inflow level over the critical-flow head of the target q"),
     "reach_factor": Key(2.0, float, lo=0.5, hi=10.0,
                         doc="inflow reach length = max(0.8 m, reach_factor x level)"),
+    "approach_factor": Key(0.0, float, lo=0.0, hi=10.0,
+                           doc="raise the inflow reach floor to approach_factor x level below "
+                               "the crest (whole dx; 0 = on the flume floor, the full "
+                               "spillway height)"),
     "apron_length": Key(0.1, float, **_POS, doc="floor past the last step edge (m)"),
     "coef_c": Key(10.0, float, lo=1.0, hi=200.0, doc="c0 = coef_c sqrt(g H_max)"),
 }
@@ -176,13 +180,18 @@ def _task_name(case_id, hc_hs, dx):
 def thesis_tasks(case_ids, dx, t_end, *, discharges="three_in_skimming_range",
                  hc_over_hs=None, window=2.0, output_interval=0.05, scheme="delta_fourtakas",
                  physics=None, run=None, threads=1, level_factor=1.05, reach_factor=2.0,
-                 apron_length=0.1, coef_c=10.0, prototype_scale=12.0) -> list[dict]:
+                 approach_factor=0.0, apron_length=0.1, coef_c=10.0,
+                 prototype_scale=12.0) -> list[dict]:
     """The steady spillway tasks of the thesis cases ``case_ids`` (``["all"]``: all 26) at
     particle spacing ``dx`` (m) for ``t_end`` (s): three ``h_c/h_s`` in each case's skimming
     range (``discharges``) or the given ``hc_over_hs`` list.  Each task is a dict with
     ``name``, ``case`` (the complete case as a dict), ``analysis``, ``window`` (s),
     ``threads`` and ``parameters`` (case id, group, step shape, slopes, ``h_s``, target
-    ``h_c/h_s`` and ``q`` (m²/s), inflow level (m), the onset relations)."""
+    ``h_c/h_s`` and ``q`` (m²/s), inflow level (m), the onset relations).
+
+    ``approach_factor > 0`` raises the reach floor (``geometry.reach_floor``, whole ``dx``)
+    so that the crest stands about ``approach_factor`` x level above it: a reach of depth
+    ``(1 + approach_factor)`` x level instead of the whole spillway height plus the level."""
     from . import hydraulics as hy
     from .geometry.presets import THESIS_GROUPS, thesis_cases
     from .geometry import build_layout
@@ -222,13 +231,18 @@ def thesis_tasks(case_ids, dx, t_end, *, discharges="three_in_skimming_range",
             q = float(hy.critical_discharge(r * row["h_s_m"]))
             name = _task_name(cid, r, dx)
             level = level_factor * head_from_discharge(q, crest_height, hy.G)
+            floor = 0.0
+            if approach_factor > 0:
+                floor = max(0.0, dx * math.floor((crest_height - approach_factor * level)
+                                                 / dx + 1e-9))
+                level = level_factor * head_from_discharge(q, crest_height - floor, hy.G)
             reach = max(0.8, reach_factor * level)
             try:
                 case = spillway_case(
                     q, dx, scheme, kind=f"thesis:{cid}", crest_height=crest_height,
                     t_end=t_end, output_interval=output_interval, reach_length=reach,
                     apron_length=apron_length, level=level, coef_c=coef_c, threads=threads,
-                    path=f"{name}.h5", physics=physics,
+                    path=f"{name}.h5", physics=physics, reach_floor=floor,
                     name=f"{cid}, h_c/h_s = {r:.3f}, q = {q:.5g} m2/s")
                 raw = case.to_dict()
                 if run:
@@ -247,6 +261,7 @@ def thesis_tasks(case_ids, dx, t_end, *, discharges="three_in_skimming_range",
                     "l_s": row["l_s_m"], "theta": math.atan(1.0 / row["slope_H"]),
                     "step_inclination": inc, "crest_height": crest_height,
                     "hc_over_hs_target": r, "q_target": q, "level": level,
+                    "reach_floor": floor,
                     "reach_length": case.geometry["reach_length"], "dx": dx, "t_end": t_end,
                     "window": window, "scheme": scheme,
                     "hc_over_hs_range": [lo, hi], "skimming_onset": onset}})
@@ -402,7 +417,7 @@ def sweep_from_dict(raw: dict, base_dir=".", source="") -> Sweep:
             window=s["window"], output_interval=s["output_interval"], scheme=s["scheme"],
             physics=physics, run=run, threads=s["threads_per_task"],
             level_factor=s["level_factor"], reach_factor=s["reach_factor"],
-            apron_length=s["apron_length"], coef_c=s["coef_c"],
+            approach_factor=s["approach_factor"], apron_length=s["apron_length"], coef_c=s["coef_c"],
             prototype_scale=s["prototype_scale"])
     elif "hc_over_hs" in sw or s["discharges"]:
         raise SweepError("sweep.discharges / sweep.hc_over_hs need sweep.cases")

@@ -78,6 +78,10 @@ TANK_CREST_SCHEMA = {
                         doc="upstream = 'inflow' with inflow_q: surface of the inflow buffer "
                             "above the crest (m), e.g. a measured upstream level; 0 = the "
                             "critical-flow head of inflow_q"),
+    "reach_floor": Key(0.0, float, lo=0.0,
+                       doc="upstream = 'inflow': height of the reach floor above the flume "
+                           "floor (m), an approach channel the weir rises (crest height - "
+                           "reach_floor) above; 0 = the flume floor"),
     "inflow_control": Key("discharge", str, choices=INFLOW_CONTROLS,
                           doc="upstream = 'inflow': 'discharge' injects q; 'level' holds the "
                               "buffer surface at inflow_head (or initial_head) above the crest "
@@ -97,7 +101,8 @@ WEIR_SCHEMA = {
 
 
 def upstream_reach(upstream, tank_length, reach_length, inflow_q, inflow_head, initial_head,
-                   crest_height, dx, inflow_level=0.0, inflow_control="discharge"):
+                   crest_height, dx, inflow_level=0.0, inflow_control="discharge",
+                   reach_floor=0.0):
     """Check the upstream keys; return ``(length, inflow)``: the length (m) of the tank, or of
     the reach (whole multiple of ``dx``) with its :class:`~sphillway.open_boundaries.Inflow`
     (``None`` for a tank).  ``inflow_level`` (m above the crest, with ``inflow_q``) sets the
@@ -106,13 +111,17 @@ def upstream_reach(upstream, tank_length, reach_length, inflow_q, inflow_head, i
     under the ideal one, so that water would stand above the buffer and flow back over it).
     ``inflow_control = "level"`` holds the buffer surface at ``inflow_head`` (or
     ``initial_head``) above the crest and lets the discharge follow the flow
-    (:class:`~sphillway.open_boundaries.Inflow`)."""
+    (:class:`~sphillway.open_boundaries.Inflow`).  ``reach_floor`` (m) raises the reach's
+    floor above the flume floor: the inflow then sees a weir ``crest_height - reach_floor``
+    high (a shallower reach, fewer particles and no deep-water sloshing where the crest
+    stands high above the flume floor, as on the group-2 spillways)."""
     if upstream == "tank":
         if not tank_length > 0:
             raise CaseError(f"geometry.tank_length = {tank_length:g} is out of range; "
                             f"with geometry.upstream = 'tank' it is required and must be > 0 (m)")
         for key, value in (("reach_length", reach_length), ("inflow_q", inflow_q),
-                           ("inflow_head", inflow_head), ("inflow_level", inflow_level)):
+                           ("inflow_head", inflow_head), ("inflow_level", inflow_level),
+                           ("reach_floor", reach_floor)):
             if value != 0:
                 raise CaseError(f"geometry.{key} = {value:g} needs geometry.upstream = "
                                 f"'inflow' (it is 'tank'); leave it 0 for a tank")
@@ -130,6 +139,12 @@ def upstream_reach(upstream, tank_length, reach_length, inflow_q, inflow_head, i
     if inflow_level > 0 and not inflow_q > 0:
         raise CaseError(f"geometry.inflow_level = {inflow_level:g} needs geometry.inflow_q > 0 "
                         f"(with inflow_head the buffer depth is crest height + inflow_head)")
+    if not 0.0 <= reach_floor <= crest_height - 3 * dx:
+        raise CaseError(f"geometry.reach_floor = {reach_floor:g} is out of range; it must lie "
+                        f"in [0, {crest_height - 3 * dx:g}] m (at least 3 particles.dx below "
+                        f"the crest)")
+    z_floor = reach_floor
+    crest_height = crest_height - z_floor  # the weir height seen from the reach
     length = reach_length if reach_length > 0 else 2.0 * (crest_height + initial_head)
     n_col = int(math.floor(length / dx + 1e-9))
     if n_col < 10:
@@ -140,7 +155,7 @@ def upstream_reach(upstream, tank_length, reach_length, inflow_q, inflow_head, i
         raise CaseError(f"particles.dx = {dx:g} is too coarse for the inflow head above the "
                         f"crest (geometry.inflow_q / inflow_head): dx must be at most head/3")
     depth = crest_height + inflow_level if inflow_level > 0 else 0.0
-    inflow = Inflow(x=-n_col * dx, z_bottom=0.0, q=inflow_q, head=head, depth=depth,
+    inflow = Inflow(x=-n_col * dx, z_bottom=z_floor, q=inflow_q, head=head, depth=depth,
                     crest_height=crest_height, key="geometry.inflow_q/inflow_head",
                     control=inflow_control)
     return n_col * dx, inflow
@@ -161,14 +176,16 @@ def tank_and_crest(tank_length, initial_head, crest_length, crest_height, upstre
     if inflow is None:
         verts = [(-tank_length, wall_top), (-tank_length, 0.0), (0.0, 0.0)]
     else:
-        verts = [(inflow.x - floor_beyond_buffer(dx), 0.0), (0.0, 0.0)]
+        z_floor = inflow.z_bottom
+        verts = [(inflow.x - floor_beyond_buffer(dx), z_floor), (0.0, z_floor)]
+    face = crest_height - (0.0 if inflow is None else inflow.z_bottom)
     if upstream_corner == "round":
         r = corner_radius
-        if not 0.0 < r < min(crest_length, crest_height):
+        if not 0.0 < r < min(crest_length, face):
             raise CaseError(
-                f"geometry.corner_radius = {r:g} must lie in (0, {min(crest_length, crest_height):g})"
-                f" m for upstream_corner = 'round' (below geometry.crest_length and "
-                f"geometry.{height_key})")
+                f"geometry.corner_radius = {r:g} must lie in (0, {min(crest_length, face):g})"
+                f" m for upstream_corner = 'round' (below geometry.crest_length and the "
+                f"upstream face, geometry.{height_key} less geometry.reach_floor)")
         n_arc = max(int(round(0.5 * math.pi * r / dx)), 2)  # chords of about dx
         phi = np.linspace(0.0, 0.5 * math.pi, n_arc + 1)
         verts += list(zip(r - r * np.cos(phi), crest_height - r + r * np.sin(phi)))
@@ -188,10 +205,11 @@ def hydraulic_layout(kind, verts, *, tank_length, initial_head, crest_length, cr
     weir's upstream face), the hydraulic dict, a delete outflow past the open end and the
     dimensions of the check picture (``dimensions`` adds builder-specific ones)."""
     surface = crest_height + initial_head
+    z_floor = 0.0 if inflow is None else inflow.z_bottom  # raised by geometry.reach_floor
     walls = np.array(verts, dtype=np.float64)
     n_col = int(np.floor(tank_length / dx + 1e-9))
-    n_row = int(round(surface / dx))
-    x, z, area = lattice_points(-n_col * dx, 0.0, 0.0, n_row * dx, dx, lattice)
+    n_row = int(round((surface - z_floor) / dx))
+    x, z, area = lattice_points(-n_col * dx, 0.0, z_floor, z_floor + n_row * dx, dx, lattice)
     z_low = float(walls[:, 1].min())
     x_end, z_end = float(walls[-1, 0]), float(walls[-1, 1])
     x_start = float(walls[0, 0])
@@ -203,13 +221,13 @@ def hydraulic_layout(kind, verts, *, tank_length, initial_head, crest_length, cr
         "step_edges": [[float(a), float(b)] for a, b in step_edges],
         "chute_angle": float(chute_angle), "h_s": float(h_s), "l_s": float(l_s),
         "step_inclination": float(step_inclination),
-        "bottom_z": 0.0,
+        "bottom_z": float(z_floor),
         "upstream_x": -min(3.5 * initial_head, 0.5 * tank_length),
     }
     top = surface
     if inflow is not None:  # the inflow level may lie above the initial one
-        head = inflow.head or ((inflow.depth - crest_height) if inflow.depth > 0 else
-                               head_from_discharge(inflow.q, crest_height, GRAVITY))
+        head = inflow.head or ((inflow.depth - inflow.crest_height) if inflow.depth > 0 else
+                               head_from_discharge(inflow.q, inflow.crest_height, GRAVITY))
         top = max(surface, crest_height + head)
     spec = OpenBoundarySpec(inflow=inflow, outflow=Outflow(x=x_end, z=z_end, mode="delete",
                                                               reach=outlet_reach))
@@ -219,6 +237,8 @@ def hydraulic_layout(kind, verts, *, tank_length, initial_head, crest_length, cr
                       (0.0, z_low - off), f"{up} {tank_length:.3f} m", (0.0, -0.5 * off)),
             dimension((0.5 * crest_length, 0.0), (0.5 * crest_length, crest_height),
                       f"P = {crest_height:.3f} m", (0.0, 0.0)),
+            *([dimension((-0.5 * tank_length, 0.0), (-0.5 * tank_length, z_floor),
+                         f"reach floor {z_floor:.3f} m", (0.0, 0.0))] if z_floor > 0 else []),
             dimension((0.0, crest_height + off), (crest_length, crest_height + off),
                       f"crest {crest_length:.3f} m", (0.0, 0.5 * off)),
             dimension((-0.5 * off, crest_height), (-0.5 * off, surface),
@@ -235,14 +255,16 @@ def hydraulic_layout(kind, verts, *, tank_length, initial_head, crest_length, cr
 def broad_crested_weir(tank_length, initial_head, weir_height, crest_length,
                        upstream_corner="sharp", corner_radius=0.0, downstream_length=1.0,
                        upstream="tank", reach_length=0.0, inflow_q=0.0, inflow_head=0.0,
-                       inflow_level=0.0, inflow_control="discharge", outlet_reach=0.0, *,
+                       inflow_level=0.0, inflow_control="discharge", outlet_reach=0.0,
+                       reach_floor=0.0, *,
                        dx, lattice="cartesian") -> Layout:
     """A broad-crested weir ``weir_height`` high and ``crest_length`` long (m) with a sharp or
     round upstream corner, an upstream tank ``tank_length`` long filled at rest to
     ``initial_head`` above the crest (or an inflow reach, ``upstream = "inflow"``), and a
     floor ``downstream_length`` long past the weir (coordinates in the module docstring)."""
     length, inflow = upstream_reach(upstream, tank_length, reach_length, inflow_q, inflow_head,
-                                    initial_head, weir_height, dx, inflow_level, inflow_control)
+                                    initial_head, weir_height, dx, inflow_level, inflow_control,
+                                    reach_floor)
     verts = tank_and_crest(length, initial_head, crest_length, weir_height,
                            upstream_corner, corner_radius, dx, "weir_height", inflow)
     x_end = crest_length + downstream_length

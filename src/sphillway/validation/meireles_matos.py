@@ -61,7 +61,7 @@ def spillway_case(q, dx, scheme=DEFAULT_SCHEME, *, control=None, t_end=None,
                   output_interval=None, reach_length=None, apron_length=None, level=None,
                   coef_c=10.0, threads=0, path="spillway.h5", physics=None,
                   kind="meireles_matos_2009", crest_height=SPILLWAY_HEIGHT,
-                  name=None) -> Case:
+                  name=None, reach_floor=0.0) -> Case:
     """Steady-run case for the unit discharge ``q`` (m²/s): the buffer holds the level
     ``level`` m above the crest (``control = "level"``, the discharge follows; default level
     1.05 times the critical-flow head of ``q``,
@@ -72,9 +72,10 @@ def spillway_case(q, dx, scheme=DEFAULT_SCHEME, *, control=None, t_end=None,
     ``c0 ≈ 25 m/s``, 8 times the fastest chute velocity (~3 m/s).  ``kind`` and
     ``crest_height`` (m) build the same steady run on another spillway preset (e.g.
     ``"thesis:G1-H06-2.0"`` with its spillway height, :mod:`sphillway.sweep`); ``name``
-    the ``case.name`` label."""
+    the ``case.name`` label; ``reach_floor`` (m) raises the inflow reach's floor
+    (``geometry.reach_floor``)."""
     d = STEADY_DEFAULTS
-    level = level or d["level_factor"] * head_from_discharge(q, crest_height, G)
+    level = level or d["level_factor"] * head_from_discharge(q, crest_height - reach_floor, G)
     control = control or d["control"]
     inflow = ({"inflow_control": "level", "inflow_head": level} if control == "level"
               else {"inflow_q": q, "inflow_level": level})
@@ -84,6 +85,7 @@ def spillway_case(q, dx, scheme=DEFAULT_SCHEME, *, control=None, t_end=None,
                  "name": name or f"Meireles & Matos spillway, q = {q:.5g} m2/s"},
         "geometry": {"upstream": "inflow", "reach_length": reach_length or d["reach_length"],
                      **inflow, "initial_head": level,
+                     **({"reach_floor": reach_floor} if reach_floor > 0 else {}),
                      "apron_length": apron_length or d["apron_length"]},
         "particles": {"dx": dx, **opts["particles"]},
         "physics": {"coef_c": coef_c, **opts["physics"], **(physics or {})},

@@ -17,6 +17,7 @@ from sphillway.equations import (
     riemann_dissipation_limiter,
     riemann_pressure_gradient,
     riemann_star_state,
+    riemann_star_state_split,
 )
 from sphillway.geometry import Layout
 from sphillway.neighbours import build_cell_list, cell_size
@@ -127,6 +128,21 @@ def test_riemann_star_pressure_above_mean_when_approaching_below_when_receding()
     # equal states: P* = P and U* = U
     u_star, p_star = riemann_star_state(0.25, 0.25, 700.0, 700.0, z_a, z_a)
     assert u_star == pytest.approx(0.25, rel=1e-15) and p_star == pytest.approx(700.0, rel=1e-15)
+
+
+def test_split_star_state_is_the_star_state_with_its_own_jumps():
+    """Means of one state, jumps of another: with the jumps of the same state it is the
+    acoustic star state (to round-off); a zero velocity jump leaves the weighted mean
+    pressure, a zero pressure jump the weighted mean velocity."""
+    z_a, z_b = 1000.0 * 20.0, 1010.0 * 21.0
+    inv = 1.0 / (z_a + z_b)
+    args = (0.3, -0.2, 500.0, 800.0, z_a, z_b)
+    want = riemann_star_state(*args)
+    got = riemann_star_state_split(*args, inv, 500.0 - 800.0, 0.3 - (-0.2))
+    assert got == pytest.approx(want, rel=1e-14)
+    u_star, p_star = riemann_star_state_split(*args, inv, 0.0, 0.0)
+    assert p_star == pytest.approx((z_b * 500.0 + z_a * 800.0) * inv, rel=1e-15)
+    assert u_star == pytest.approx((z_a * 0.3 - z_b * 0.2) * inv, rel=1e-15)
 
 
 def test_riemann_dissipation_limiter_zhang_2017():

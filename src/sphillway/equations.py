@@ -150,6 +150,24 @@ def riemann_star_state(u_a, u_b, p_a, p_b, z_a, z_b):
 
 
 @njit(inline="always", cache=True)
+def riemann_star_state_split(u_a, u_b, p_a, p_b, z_a, z_b, inv_z, dp_jump, du_jump):
+    """:func:`riemann_star_state` with its impedance-weighted means from one state and its
+    jumps from another (the pair loop's lagged level, :func:`sphillway.scheme.make_interaction`)::
+
+        U* = (Z_a U_a + Z_b U_b + ΔP) / (Z_a + Z_b)
+        P* = (Z_b P_a + Z_a P_b + Z_a Z_b ΔU) / (Z_a + Z_b)
+
+    ``u, p, z`` as there, ``inv_z = 1/(Z_a + Z_b)``, ``dp_jump = ΔP`` (Pa) and
+    ``du_jump = ΔU`` (m/s; already scaled by :func:`riemann_dissipation_limiter` where that
+    is used).  With ``ΔP = P_a - P_b`` and ``ΔU = U_a - U_b`` it is
+    :func:`riemann_star_state`; written as one expression so that the pair loop forms the
+    star state once instead of correcting the acoustic one."""
+    u_star = (z_a * u_a + z_b * u_b + dp_jump) * inv_z
+    p_star = (z_b * p_a + z_a * p_b + z_a * z_b * du_jump) * inv_z
+    return u_star, p_star
+
+
+@njit(inline="always", cache=True)
 def riemann_dissipation_limiter(du_n, rho_sum, inv_z_sum, eta):
     """Low-dissipation limiter of Zhang, Hu & Adams (2017) for the pressure jump of
     :func:`riemann_star_state`, as the factor ``β/c̄`` that multiplies

@@ -40,7 +40,7 @@ from .equations import (
     riemann_continuity,
     riemann_dissipation_limiter,
     riemann_pressure_gradient,
-    riemann_star_state,
+    riemann_star_state_split,
     sound_speed,
     sps_stress,
     viscous_time_step_factor,
@@ -123,8 +123,9 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
     0.4 s with δ-SPH and in 20 steps with the Riemann solver); with ``D(φ^{n-1})`` each
     leapfrog chain takes a forward-Euler step of ``2Δt``, stable for ``2Δt c/h`` well below 1.
     The Riemann star state is split accordingly into its impedance-weighted means (current
-    state) and its jumps ``Z_a Z_b (U_a - U_b)`` and ``P_a - P_b`` (lagged state); with the
-    current state passed as lagged it is exactly :func:`~sphillway.equations.riemann_star_state`.
+    state) and its jumps ``Z_a Z_b (U_a - U_b)`` and ``P_a - P_b`` (lagged state),
+    :func:`~sphillway.equations.riemann_star_state_split`; with the current state passed as
+    lagged it is :func:`~sphillway.equations.riemann_star_state` (to round-off).
     ``density_term = "riemann_limited"`` scales the lagged pressure jump by
     :func:`~sphillway.equations.riemann_dissipation_limiter` (Zhang et al. 2017, ``η`` =
     :data:`RIEMANN_LIMITER_ETA`) of the lagged velocity jump.
@@ -265,19 +266,13 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
                         un_a = ua * ex + wa * ez
                         un_b = u[b] * ex + w[b] * ez
                         z_imp_b = imp[b]
-                        # means from the current state, jumps from the lagged one
-                        u_star, p_star = riemann_star_state(un_a, un_b, p_a, p[b],
-                                                            z_imp_a, z_imp_b)
-                        ln_a = ul_a * ex + wl_a * ez
-                        ln_b = u_lag[b] * ex + w_lag[b] * ez
                         inv_z = 1.0 / (z_imp_a + z_imp_b)
-                        u_star += ((pl_a - p_lag[b]) - (p_a - p[b])) * inv_z
-                        p_star += z_imp_a * z_imp_b * ((ln_a - ln_b) - (un_a - un_b)) * inv_z
+                        # means from the current state, jumps from the lagged one
+                        jump = (ul_a - u_lag[b]) * ex + (wl_a - w_lag[b]) * ez
                         if use_limiter:
-                            jump = ln_a - ln_b
-                            p_star -= z_imp_a * z_imp_b * jump * inv_z * (
-                                1.0 - riemann_dissipation_limiter(jump, rho_a + rho[b], inv_z,
-                                                                  eta))
+                            jump *= riemann_dissipation_limiter(jump, rho_a + rho[b], inv_z, eta)
+                        u_star, p_star = riemann_star_state_split(
+                            un_a, un_b, p_a, p[b], z_imp_a, z_imp_b, inv_z, pl_a - p_lag[b], jump)
                         # u_a - u*: only the part along e meets ∇W (which is along e)
                         dn = un_a - u_star
                         d_rho += riemann_continuity(v_b, rho_a, dn * ex, dn * ez, gx, gz)
@@ -569,17 +564,13 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                             un_a = ua * ex + wa * ez
                             un_b = u[b] * ex + w[b] * ez
                             z_b = imp[b]
-                            u_star, p_star = riemann_star_state(un_a, un_b, p_a, p[b], z_a, z_b)
-                            ln_a = ul_a * ex + wl_a * ez
-                            ln_b = u_lag[b] * ex + w_lag[b] * ez
                             inv_z = 1.0 / (z_a + z_b)
-                            u_star += ((pl_a - p_lag[b]) - (p_a - p[b])) * inv_z
-                            p_star += z_a * z_b * ((ln_a - ln_b) - (un_a - un_b)) * inv_z
+                            jump = (ul_a - u_lag[b]) * ex + (wl_a - w_lag[b]) * ez
                             if use_limiter:
-                                jump = ln_a - ln_b
-                                p_star -= z_a * z_b * jump * inv_z * (
-                                    1.0 - riemann_dissipation_limiter(jump, rho_a + rho_b,
-                                                                      inv_z, eta))
+                                jump *= riemann_dissipation_limiter(jump, rho_a + rho_b, inv_z,
+                                                                    eta)
+                            u_star, p_star = riemann_star_state_split(
+                                un_a, un_b, p_a, p[b], z_a, z_b, inv_z, pl_a - p_lag[b], jump)
                             a_drho += riemann_continuity(v_b, rho_a, (un_a - u_star) * ex,
                                                                (un_a - u_star) * ez, gax, gaz)
                             acc[c, kk, 0] += riemann_continuity(v_a, rho_b, (u_star - un_b) * ex,

@@ -64,6 +64,15 @@ def test_two_task_sweep_writes_outputs_and_summary(tmp_path):
     t0 = time.perf_counter()
     assert main(["sweep", str(path), "-q"]) == 0
     assert time.perf_counter() - t0 < 5.0
+    # --reanalyse: the analysis again from the HDF5 files, the same numbers with the same code
+    before = json.loads((out / "a.json").read_text())
+    (out / "b.h5").rename(out / "b.h5.away")  # a task without its file is left alone
+    assert main(["sweep", str(path), "-q", "--reanalyse"]) == 0
+    after = json.loads((out / "a.json").read_text())
+    assert after["reanalysed"] > before["started"] and "reanalysed" not in json.loads(
+        (out / "b.json").read_text())
+    assert after["analysis"]["frames"] == before["analysis"]["frames"]
+    assert after["analysis"]["times"] == before["analysis"]["times"]
 
 
 def test_killed_worker_only_the_missing_task_reruns(tmp_path):

@@ -121,6 +121,14 @@ def _cmd_sweep(args) -> int:
               f"on {est['n_workers']} worker(s)")
         return 0
     log = None if args.quiet else (lambda msg: print(msg, file=sys.stderr))
+    if args.reanalyse:
+        from .sweep import reanalyse_sweep
+
+        names = reanalyse_sweep(sweep, log=log)
+        if not args.quiet:
+            print(f"{len(names)} task(s) re-analysed; summary {sweep.out_dir / 'summary.csv'}",
+                  file=sys.stderr)
+        return 0
     res = run_sweep(sweep, scheduler=args.scheduler, n_workers=args.workers,
                     rerun_failed=args.rerun_failed, progress=False if args.quiet else None,
                     log=log)
@@ -212,6 +220,9 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--estimate", action="store_true",
                     help="print the estimated run time of every task and of the sweep; "
                          "run nothing")
+    sw.add_argument("--reanalyse", action="store_true",
+                    help="analyse the finished tasks again from their HDF5 files with the "
+                         "current analysis (no simulation); run nothing else")
     sw.add_argument("--ns-per-particle-step", type=float, default=450.0,
                     help="one-thread cost for --estimate (default 450)")
     sw.add_argument("--aggregate", metavar="DIR",

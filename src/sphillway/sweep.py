@@ -532,6 +532,36 @@ def run_task(task: dict, out_dir) -> dict:
     return res
 
 
+def reanalyse_sweep(sweep: Sweep, log=None) -> list[str]:
+    """Analyse the finished tasks of ``sweep`` again from their HDF5 files with the current
+    analysis code, in this process (no simulation): each ``done`` task's JSON gets the new
+    ``analysis`` and a ``reanalysed`` time (s since the epoch), written atomically; then
+    ``summary.csv``.  For an analysis that has improved since the runs.  Returns the names
+    re-analysed; tasks without their HDF5 file are left as they are (``log`` says so)."""
+    names = []
+    for task in sweep.tasks:
+        path = sweep.out_dir / f"{task['name']}.json"
+        try:
+            res = json.loads(path.read_text())
+        except (OSError, ValueError):
+            continue
+        h5 = sweep.out_dir / f"{task['name']}.h5"
+        if res.get("status") != "done" or task["analysis"] != "file":
+            continue
+        if not h5.is_file():
+            if log:
+                log(f"{task['name']}: {h5} is missing; analysis left as it was")
+            continue
+        res["analysis"] = _analyse(task, h5, sweep.out_dir)
+        res["reanalysed"] = time.time()
+        _write_json_atomic(path, res)
+        names.append(task["name"])
+        if log:
+            log(f"{task['name']}: re-analysed")
+    write_summary(sweep)
+    return names
+
+
 # --- states, summary -----------------------------------------------------------------------------
 
 def task_states(sweep: Sweep) -> dict[str, str]:

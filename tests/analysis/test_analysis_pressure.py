@@ -85,6 +85,18 @@ def test_wall_pressure_time_average():
     assert wall_pressure([f1, f2], (0.1, 0.0), (0, 1), 2 * DX, H) == pytest.approx(2000.0)
 
 
+def test_wall_pressure_of_a_mostly_dry_gauge_is_nan():
+    """A box wet in 1 frame of 4 reads NaN (GAUGE_MIN_WET = 0.5); wet in 2 of 4, the mean of
+    those two readings."""
+    x, z = lattice(0.0, 0.2, 0.0, 0.3)
+    wet1, wet2 = make_frame(x, z, p=-7000.0), make_frame(x, z, p=1000.0)
+    dry = make_frame(x, z + 1.0, p=0.0)  # the water 1 m above the gauge
+    point = (0.1, 0.0)
+    assert math.isnan(wall_pressure([wet1, dry, dry, dry], point, (0, 1), 2 * DX, H))
+    assert wall_pressure([wet1, wet2, dry, dry], point, (0, 1), 2 * DX, H) == pytest.approx(
+        -3000.0)
+
+
 def test_cavitation_index_with_froude_scaling_by_hand():
     """Model gauge pressures -500, 2000 Pa at V = 3 m/s; prototype λ = 12:
     P = -6000 Pa, V = 3√12 m/s: σ = 2(-6000 + 101325 - 2000)/(1000 · 108) = 1.72824."""

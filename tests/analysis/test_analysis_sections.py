@@ -33,6 +33,13 @@ def test_colour_depth_crossing():
     c = np.array([0.0, 0.6, 1.0, 0.8, 0.4, 0.0])
     assert colour_depth(y, c) == pytest.approx(0.2 + 0.1 * 0.3 / 0.4)
     assert colour_depth(y, np.zeros(6)) == 0.0
+    # a void inside the column (a jet above a dry pocket): the surface is the top crossing
+    y = np.linspace(0.0, 0.9, 10)
+    c = np.array([1.0, 1.0, 0.2, 0.1, 0.2, 1.0, 1.0, 1.0, 0.0, 0.0])
+    assert colour_depth(y, c) == pytest.approx(0.7 + 0.1 * 0.5)
+    # spray above the surface (isolated particles, c < 0.5) does not count
+    c = np.array([1.0, 1.0, 1.0, 0.0, 0.3, 0.0, 0.0, 0.0, 0.0, 0.0])
+    assert colour_depth(y, c) == pytest.approx(0.2 + 0.1 * 0.5)
 
 
 def test_discharge_of_uniform_stream_vertical(sampler):

@@ -5,7 +5,9 @@ Wall particles carry no pressure; the pressure at a wall point ``r_w`` with unit
 ``|(r - r_w)·t| ≤ D/2``, ``0 ≤ (r - r_w)·n ≤ 5h`` (``D`` gauge diameter, ``t ⊥ n``).
 The box mean is the pressure about ``2.5h`` from the wall; ``method="wall"`` instead fits
 ``p = p_w + (∂p/∂n) (r - r_w)·n`` to the same particles and returns ``p_w`` (exact for
-hydrostatic pressure on a wall of any orientation).
+hydrostatic pressure on a wall of any orientation).  Averaged over frames, a gauge whose box
+holds fluid in fewer than :data:`GAUGE_MIN_WET` of them reads NaN (dry): the face lies under
+an air cavity, and a particle passing through the box once is not a pressure reading.
 """
 
 from __future__ import annotations
@@ -20,10 +22,15 @@ from .interpolation import nanmean
 __all__ = [
     "oger_pressure", "wall_pressure", "step_faces", "step_face_pressures",
     "minimum_cavitation_index", "cavitation_limit_discharge", "WALL_PRESSURE_METHODS",
+    "GAUGE_MIN_WET",
 ]
 
 WALL_PRESSURE_METHODS = ("mean", "wall")
 _BOX_HEIGHT = 5.0  # in h
+#: least fraction of the frames in which a gauge box must hold fluid for a reading.  Why: on
+#: the first riser of a group-2 spillway (dx = 0.01 m) one particle in one frame of 41 gave
+#: -7.2 kPa, and with it a prototype cavitation index of 0.30 where the wetted faces read > 0.8
+GAUGE_MIN_WET = 0.5
 
 
 def _unit(v, name):
@@ -56,11 +63,16 @@ def oger_pressure(x, z, p, point, normal, gauge_diameter, h, method="mean"):
 
 
 def wall_pressure(frames, point, normal, gauge_diameter, h, method="mean"):
-    """:func:`oger_pressure` of the fluid particles of each frame, averaged over ``frames``."""
+    """:func:`oger_pressure` of the fluid particles of each frame, averaged over the frames
+    whose box holds fluid; NaN (a dry gauge) if those are fewer than :data:`GAUGE_MIN_WET`
+    of ``frames``."""
     vals = []
     for f in frames:
         fl = f.fluid()
         vals.append(oger_pressure(fl.x, fl.z, fl.p, point, normal, gauge_diameter, h, method))
+    vals = np.asarray(vals, dtype=float)
+    if not np.isfinite(vals).sum() >= GAUGE_MIN_WET * max(len(vals), 1):
+        return math.nan
     return float(nanmean(vals))
 
 

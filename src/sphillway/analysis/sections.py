@@ -10,9 +10,10 @@ Clear-water depth (SPEC §3), both time-averaged over the chosen frames:
 
 * ``depth_highest``: the highest fluid particle within ``|s| ≤ band`` of the line, plus
   ``dx/2`` (a particle stands for a ``dx × dx`` square, so its top face is the surface);
-* ``depth_colour``: the lowest ``y`` above the wetted bottom where the colour function
-  ``c = Σ V_b W`` falls below 0.5 (the value on a flat free surface); spray and isolated
-  particles (``c ≈ 0.27`` for one cubic-spline particle at ``h = 1.3 dx``) do not count.
+* ``depth_colour``: the highest ``y`` above the wetted bottom where the time-averaged colour
+  function ``c = Σ V_b W`` falls below 0.5 (the value on a flat free surface); spray and
+  isolated particles (``c ≈ 0.27`` for one cubic-spline particle at ``h = 1.3 dx``) do not
+  count, a void inside the column (under a detached jet) does.
 
 Discharge ``q = ∫ u_n dy`` (m²/s) in two forms: ``discharge`` integrates the kernel flux
 density ``Σ_b V_b (u_b·flow) W`` over the whole line (from ``-2h``, so that kernel tails of
@@ -81,17 +82,20 @@ def integrate(y, f, a, b):
 
 
 def colour_depth(y, colour, threshold=0.5):
-    """Depth (m) where the colour function first drops below ``threshold`` above the wetted
-    bottom: the first ``y ≥ 0`` with ``c ≥ threshold`` starts the water column; the crossing
-    above it is interpolated linearly.  0 if the section is dry, ``y[-1]`` if never left."""
+    """Depth (m) of the free surface where the colour function drops below ``threshold``:
+    the first ``y ≥ 0`` with ``c ≥ threshold`` starts the water column and the *highest*
+    downward crossing above it is the surface, interpolated linearly.  A dip below the
+    threshold inside the column (a void under a jet that has sprung clear of a step edge) is
+    therefore part of the depth: taking the first crossing there read 3 cm for a 23 cm jet
+    on a group-2 spillway, and ``q/d`` an 18 m/s "mean velocity".  0 if the section is dry,
+    ``y[-1]`` if never left."""
     y, c = np.asarray(y, dtype=float), np.asarray(colour, dtype=float)
     wet = np.nonzero((y >= 0.0) & (c >= threshold))[0]
     if wet.size == 0:
         return 0.0
-    above = np.nonzero(c[wet[0]:] < threshold)[0]
-    if above.size == 0:
+    j = int(np.nonzero(c >= threshold)[0][-1]) + 1  # first sample above the last wet one
+    if j >= y.size:
         return float(y[-1])
-    j = wet[0] + above[0]
     return float(y[j - 1] + (threshold - c[j - 1]) * (y[j] - y[j - 1]) / (c[j] - c[j - 1]))
 
 

@@ -84,3 +84,13 @@ def test_blow_up_guard_names_time_step_and_particle():
     pa.x[3] = 50.0
     with pytest.raises(sphillway.SimulationError, match=rf"left the domain.*ids \[{pa.id[3]}\]"):
         sim.check()
+    pa.x[3] = 0.1
+    # a particle whose density went negative makes its sound speed, and so the time step,
+    # negative: the guard says so and names it instead of a "collapsing" time step
+    sim.step()
+    pa = sim.particles
+    pa.rho[5] = -3.0
+    with pytest.raises(sphillway.SimulationError,
+                       match=rf"time step .* is not positive: 1 particle\(s\) with density "
+                             rf"<= 0, ids \[{pa.id[5]}\]"):
+        sim.time_step()

@@ -280,6 +280,13 @@ class Simulation:
                        numba.get_num_threads())
         if not math.isfinite(dt):
             self._raise_non_finite()
+        if not dt > 0:  # the sound speed c0 (ρ/ρ0)^3 of a particle with ρ <= 0
+            bad = (pa.kind != WALL) & ~(pa.rho > 0)
+            where = "".join(f" ({x:.3f}, {z:.3f})" for x, z in zip(pa.x[bad][:3], pa.z[bad][:3]))
+            raise SimulationError(
+                f"t = {self.time:.6g} s, step {self.step_count}: time step {dt:.3g} s is not "
+                f"positive: {int(bad.sum())} particle(s) with density <= 0, ids "
+                f"{pa.id[bad][:5].tolist()} at x, z (m){where}; the run has diverged")
         if math.isnan(self.dt_initial):
             self.dt_initial = dt
         elif dt < 1e-4 * self.dt_initial:

@@ -417,7 +417,8 @@ def sweep_from_dict(raw: dict, base_dir=".", source="") -> Sweep:
             window=s["window"], output_interval=s["output_interval"], scheme=s["scheme"],
             physics=physics, run=run, threads=s["threads_per_task"],
             level_factor=s["level_factor"], reach_factor=s["reach_factor"],
-            approach_factor=s["approach_factor"], apron_length=s["apron_length"], coef_c=s["coef_c"],
+            approach_factor=s["approach_factor"], apron_length=s["apron_length"],
+            coef_c=s["coef_c"],
             prototype_scale=s["prototype_scale"])
     elif "hc_over_hs" in sw or s["discharges"]:
         raise SweepError("sweep.discharges / sweep.hc_over_hs need sweep.cases")

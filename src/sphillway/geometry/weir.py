@@ -175,10 +175,10 @@ def tank_and_crest(tank_length, initial_head, crest_length, crest_height, upstre
     wall_top = crest_height + 1.5 * initial_head
     if inflow is None:
         verts = [(-tank_length, wall_top), (-tank_length, 0.0), (0.0, 0.0)]
+        face = crest_height
     else:
-        z_floor = inflow.z_bottom
-        verts = [(inflow.x - floor_beyond_buffer(dx), z_floor), (0.0, z_floor)]
-    face = crest_height - (0.0 if inflow is None else inflow.z_bottom)
+        verts = [(inflow.x - floor_beyond_buffer(dx), inflow.z_bottom), (0.0, inflow.z_bottom)]
+        face = crest_height - inflow.z_bottom  # geometry.reach_floor raises the reach floor
     if upstream_corner == "round":
         r = corner_radius
         if not 0.0 < r < min(crest_length, face):

@@ -211,3 +211,8 @@ def test_example_sweeps_are_valid():
     group2 = {t["name"]: t["case"] for t in night.tasks if t["parameters"]["group"] == 2}
     assert len(cav.tasks) == len(group2) == 24
     assert {t["name"]: t["case"] for t in cav.tasks} == group2
+    # the aeration sweep: exactly the group-1 tasks
+    aer = load_sweep(d / "thesis_aeration.toml")
+    group1 = {t["name"]: t["case"] for t in night.tasks if t["parameters"]["group"] == 1}
+    assert len(aer.tasks) == len(group1) == 54
+    assert {t["name"]: t["case"] for t in aer.tasks} == group1

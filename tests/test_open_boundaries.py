@@ -414,6 +414,22 @@ def test_reach_floor_raises_the_inflow_reach():
             _weir_sim(**bad)
 
 
+def test_initial_flow_starts_the_reach_at_the_inflow_velocity():
+    """``initial_flow``: every initial fluid particle of the reach moves at the buffer velocity
+    ``q/d`` (uniform flow, the depth the flux sees), none without it; a tank cannot."""
+    sim = _weir_sim(upstream="inflow", inflow_head=0.1, reach_floor=0.12, reach_length=0.6,
+                    inflow_control="level", initial_flow=True)
+    ob, pa = sim.open_boundaries, sim.particles
+    fluid = pa.kind == FLUID
+    assert ob.u_in == pytest.approx(ob.q / ob.depth_volume, rel=1e-12)
+    assert np.all(pa.u[fluid] == ob.u_in) and np.all(pa.w[fluid] == 0.0)
+    rest = _weir_sim(upstream="inflow", inflow_head=0.1, reach_floor=0.12, reach_length=0.6,
+                     inflow_control="level").particles
+    assert np.all(rest.u[rest.kind == FLUID] == 0.0)
+    with pytest.raises(CaseError, match=r"geometry\.initial_flow"):
+        _weir_sim(tank_length=0.6, initial_flow=True)
+
+
 def test_outlet_reach_moves_the_deletion_line():
     """``outlet_reach``: fluid is deleted that far past the floor end instead of 2h."""
     sim = _weir_sim(tank_length=0.6, outlet_reach=0.3)

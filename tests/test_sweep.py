@@ -197,6 +197,11 @@ def test_approach_factor_raises_the_reach_floor():
     assert p["level"] == pytest.approx(1.05 * head_from_discharge(
         p["q_target"], p["crest_height"] - floor, 9.81), rel=1e-9)
     assert p["level"] < flat["parameters"]["level"]  # the approach velocity head counts
+    # initial_flow reaches the case (and the record) only when asked for
+    (moving,) = thesis_tasks(["G2-H05-2.0"], dx, 5.0, hc_over_hs=[6.5], initial_flow=True)
+    assert moving["case"]["geometry"]["initial_flow"] is True
+    assert moving["parameters"]["initial_flow"] and not flat["parameters"]["initial_flow"]
+    assert flat["case"]["geometry"]["initial_flow"] is False
 
 
 def test_example_sweeps_are_valid():

@@ -116,6 +116,9 @@ SWEEP_SCHEMA: dict[str, Key] = {
                            doc="raise the inflow reach floor to approach_factor x level below "
                                "the crest (whole dx; 0 = on the flume floor, the full "
                                "spillway height)"),
+    "initial_flow": Key(False, bool,
+                        doc="start the inflow reach moving at the inflow velocity "
+                            "(geometry.initial_flow; else at rest)"),
     "apron_length": Key(0.1, float, **_POS, doc="floor past the last step edge (m)"),
     "coef_c": Key(10.0, float, lo=1.0, hi=200.0, doc="c0 = coef_c sqrt(g H_max)"),
 }
@@ -180,7 +183,7 @@ def _task_name(case_id, hc_hs, dx):
 def thesis_tasks(case_ids, dx, t_end, *, discharges="three_in_skimming_range",
                  hc_over_hs=None, window=2.0, output_interval=0.05, scheme="delta_fourtakas",
                  physics=None, run=None, threads=1, level_factor=1.05, reach_factor=2.0,
-                 approach_factor=0.0, apron_length=0.1, coef_c=10.0,
+                 approach_factor=0.0, initial_flow=False, apron_length=0.1, coef_c=10.0,
                  prototype_scale=12.0) -> list[dict]:
     """The steady spillway tasks of the thesis cases ``case_ids`` (``["all"]``: all 26) at
     particle spacing ``dx`` (m) for ``t_end`` (s): three ``h_c/h_s`` in each case's skimming
@@ -191,7 +194,8 @@ def thesis_tasks(case_ids, dx, t_end, *, discharges="three_in_skimming_range",
 
     ``approach_factor > 0`` raises the reach floor (``geometry.reach_floor``, whole ``dx``)
     so that the crest stands about ``approach_factor`` x level above it: a reach of depth
-    ``(1 + approach_factor)`` x level instead of the whole spillway height plus the level."""
+    ``(1 + approach_factor)`` x level instead of the whole spillway height plus the level.
+    ``initial_flow`` starts the reach moving at the inflow velocity (``geometry.initial_flow``)."""
     from . import hydraulics as hy
     from .geometry.presets import THESIS_GROUPS, thesis_cases
     from .geometry import build_layout
@@ -243,6 +247,7 @@ def thesis_tasks(case_ids, dx, t_end, *, discharges="three_in_skimming_range",
                     t_end=t_end, output_interval=output_interval, reach_length=reach,
                     apron_length=apron_length, level=level, coef_c=coef_c, threads=threads,
                     path=f"{name}.h5", physics=physics, reach_floor=floor,
+                    initial_flow=initial_flow,
                     name=f"{cid}, h_c/h_s = {r:.3f}, q = {q:.5g} m2/s")
                 raw = case.to_dict()
                 if run:
@@ -261,7 +266,7 @@ def thesis_tasks(case_ids, dx, t_end, *, discharges="three_in_skimming_range",
                     "l_s": row["l_s_m"], "theta": math.atan(1.0 / row["slope_H"]),
                     "step_inclination": inc, "crest_height": crest_height,
                     "hc_over_hs_target": r, "q_target": q, "level": level,
-                    "reach_floor": floor,
+                    "reach_floor": floor, "initial_flow": bool(initial_flow),
                     "reach_length": case.geometry["reach_length"], "dx": dx, "t_end": t_end,
                     "window": window, "scheme": scheme,
                     "hc_over_hs_range": [lo, hi], "skimming_onset": onset}})
@@ -417,8 +422,8 @@ def sweep_from_dict(raw: dict, base_dir=".", source="") -> Sweep:
             window=s["window"], output_interval=s["output_interval"], scheme=s["scheme"],
             physics=physics, run=run, threads=s["threads_per_task"],
             level_factor=s["level_factor"], reach_factor=s["reach_factor"],
-            approach_factor=s["approach_factor"], apron_length=s["apron_length"],
-            coef_c=s["coef_c"],
+            approach_factor=s["approach_factor"], initial_flow=s["initial_flow"],
+            apron_length=s["apron_length"], coef_c=s["coef_c"],
             prototype_scale=s["prototype_scale"])
     elif "hc_over_hs" in sw or s["discharges"]:
         raise SweepError("sweep.discharges / sweep.hc_over_hs need sweep.cases")

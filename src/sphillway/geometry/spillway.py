@@ -70,7 +70,7 @@ def stepped_spillway(tank_length, initial_head, crest_length, spillway_height, s
                      step_height, step_shape="horizontal", incl_H=0.0, upstream_corner="sharp",
                      corner_radius=0.0, apron_length=0.5, upstream="tank", reach_length=0.0,
                      inflow_q=0.0, inflow_head=0.0, inflow_level=0.0,
-                     inflow_control="discharge", reach_floor=0.0, *, dx,
+                     inflow_control="discharge", reach_floor=0.0, initial_flow=False, *, dx,
                      lattice="cartesian") -> Layout:
     """A stepped spillway ``spillway_height`` high (m) with slope 1V:``slope_H``H and steps
     ``step_height`` high (horizontal or inclined 1V:``incl_H``H), below a broad-crested weir
@@ -99,7 +99,7 @@ def stepped_spillway(tank_length, initial_head, crest_length, spillway_height, s
     inclination = math.atan(1.0 / incl_H) if step_shape == "inclined" else 0.0
     length, inflow = upstream_reach(upstream, tank_length, reach_length, inflow_q, inflow_head,
                                     initial_head, spillway_height, dx, inflow_level,
-                                    inflow_control, reach_floor)
+                                    inflow_control, reach_floor, initial_flow)
     verts = tank_and_crest(length, initial_head, crest_length, spillway_height,
                            upstream_corner, corner_radius, dx, "spillway_height", inflow)
     steps, step_edges = spillway_steps(verts[-1], n_steps, h_s, l_s,
@@ -122,4 +122,4 @@ def stepped_spillway(tank_length, initial_head, crest_length, spillway_height, s
         step_edges=step_edges, chute_angle=math.atan2(h_s, l_s), h_s=h_s, l_s=l_s,
         step_inclination=inclination,
         meta={"n_steps": n_steps, "riser_height": h_s + l_s * math.tan(inclination)},
-        inflow=inflow, dimensions=dims)
+        inflow=inflow, dimensions=dims, initial_flow=initial_flow)

@@ -86,6 +86,10 @@ TANK_CREST_SCHEMA = {
                           doc="upstream = 'inflow': 'discharge' injects q; 'level' holds the "
                               "buffer surface at inflow_head (or initial_head) above the crest "
                               "and lets q follow the flow (a reservoir at that level)"),
+    "initial_flow": Key(False, bool,
+                        doc="upstream = 'inflow': start the reach fluid moving at the inflow "
+                            "velocity q/d (else at rest); spares the start-up surge the buffer "
+                            "drives into still water"),
 }
 
 WEIR_SCHEMA = {
@@ -102,7 +106,7 @@ WEIR_SCHEMA = {
 
 def upstream_reach(upstream, tank_length, reach_length, inflow_q, inflow_head, initial_head,
                    crest_height, dx, inflow_level=0.0, inflow_control="discharge",
-                   reach_floor=0.0):
+                   reach_floor=0.0, initial_flow=False):
     """Check the upstream keys; return ``(length, inflow)``: the length (m) of the tank, or of
     the reach (whole multiple of ``dx``) with its :class:`~sphillway.open_boundaries.Inflow`
     (``None`` for a tank).  ``inflow_level`` (m above the crest, with ``inflow_q``) sets the
@@ -114,7 +118,8 @@ def upstream_reach(upstream, tank_length, reach_length, inflow_q, inflow_head, i
     (:class:`~sphillway.open_boundaries.Inflow`).  ``reach_floor`` (m) raises the reach's
     floor above the flume floor: the inflow then sees a weir ``crest_height - reach_floor``
     high (a shallower reach, fewer particles and no deep-water sloshing where the crest
-    stands high above the flume floor, as on the group-2 spillways)."""
+    stands high above the flume floor, as on the group-2 spillways).  ``initial_flow`` is only
+    checked here (it needs the inflow); :func:`hydraulic_layout` applies it."""
     if upstream == "tank":
         if not tank_length > 0:
             raise CaseError(f"geometry.tank_length = {tank_length:g} is out of range; "
@@ -128,6 +133,9 @@ def upstream_reach(upstream, tank_length, reach_length, inflow_q, inflow_head, i
         if inflow_control != "discharge":
             raise CaseError(f"geometry.inflow_control = {inflow_control!r} needs "
                             f"geometry.upstream = 'inflow' (it is 'tank')")
+        if initial_flow:
+            raise CaseError("geometry.initial_flow = true needs geometry.upstream = 'inflow' "
+                            "(it is 'tank': the tank starts at rest)")
         return tank_length, None
     if inflow_q > 0 and inflow_head > 0:
         raise CaseError(f"give geometry.inflow_q or geometry.inflow_head, not both "
@@ -198,11 +206,12 @@ def tank_and_crest(tank_length, initial_head, crest_length, crest_height, upstre
 def hydraulic_layout(kind, verts, *, tank_length, initial_head, crest_length, crest_height,
                      dx, lattice, step_edges=(), chute_angle=0.0, h_s=0.0, l_s=0.0,
                      step_inclination=0.0, meta=None, inflow=None, dimensions=(),
-                     outlet_reach=0.0) -> Layout:
+                     outlet_reach=0.0, initial_flow=False) -> Layout:
     """The :class:`Layout` of a weir or spillway whose wall polyline is ``verts``: the tank
-    (or, with an ``inflow``, the reach) ``-tank_length < x < 0`` filled at rest to
+    (or, with an ``inflow``, the reach) ``-tank_length < x < 0`` filled to
     ``crest_height + initial_head`` (rows rounded to the nearest ``dx``, columns aligned on the
-    weir's upstream face), the hydraulic dict, a delete outflow past the open end and the
+    weir's upstream face), at rest or, with an inflow and ``initial_flow``, moving at the
+    inflow velocity, the hydraulic dict, a delete outflow past the open end and the
     dimensions of the check picture (``dimensions`` adds builder-specific ones)."""
     surface = crest_height + initial_head
     z_floor = 0.0 if inflow is None else inflow.z_bottom  # raised by geometry.reach_floor
@@ -230,7 +239,8 @@ def hydraulic_layout(kind, verts, *, tank_length, initial_head, crest_length, cr
                                head_from_discharge(inflow.q, inflow.crest_height, GRAVITY))
         top = max(surface, crest_height + head)
     spec = OpenBoundarySpec(inflow=inflow, outflow=Outflow(x=x_end, z=z_end, mode="delete",
-                                                              reach=outlet_reach))
+                                                              reach=outlet_reach),
+                            start_moving=bool(initial_flow) and inflow is not None)
     off = 0.08 * (top - z_low)
     up = "reach" if inflow is not None else "tank"
     dims = [dimension((-n_col * dx if inflow is not None else -tank_length, z_low - off),
@@ -256,7 +266,7 @@ def broad_crested_weir(tank_length, initial_head, weir_height, crest_length,
                        upstream_corner="sharp", corner_radius=0.0, downstream_length=1.0,
                        upstream="tank", reach_length=0.0, inflow_q=0.0, inflow_head=0.0,
                        inflow_level=0.0, inflow_control="discharge", outlet_reach=0.0,
-                       reach_floor=0.0, *,
+                       reach_floor=0.0, initial_flow=False, *,
                        dx, lattice="cartesian") -> Layout:
     """A broad-crested weir ``weir_height`` high and ``crest_length`` long (m) with a sharp or
     round upstream corner, an upstream tank ``tank_length`` long filled at rest to
@@ -264,7 +274,7 @@ def broad_crested_weir(tank_length, initial_head, weir_height, crest_length,
     floor ``downstream_length`` long past the weir (coordinates in the module docstring)."""
     length, inflow = upstream_reach(upstream, tank_length, reach_length, inflow_q, inflow_head,
                                     initial_head, weir_height, dx, inflow_level, inflow_control,
-                                    reach_floor)
+                                    reach_floor, initial_flow)
     verts = tank_and_crest(length, initial_head, crest_length, weir_height,
                            upstream_corner, corner_radius, dx, "weir_height", inflow)
     x_end = crest_length + downstream_length
@@ -275,4 +285,4 @@ def broad_crested_weir(tank_length, initial_head, weir_height, crest_length,
     return hydraulic_layout("weir", verts, tank_length=length, initial_head=initial_head,
                             crest_length=crest_length, crest_height=weir_height, dx=dx,
                             lattice=lattice, inflow=inflow, dimensions=dims,
-                            outlet_reach=outlet_reach)
+                            outlet_reach=outlet_reach, initial_flow=initial_flow)

@@ -61,13 +61,14 @@ def spillway_case(q, dx, scheme=DEFAULT_SCHEME, *, control=None, t_end=None,
                   output_interval=None, reach_length=None, apron_length=None, level=None,
                   coef_c=10.0, threads=0, path="spillway.h5", physics=None,
                   kind="meireles_matos_2009", crest_height=SPILLWAY_HEIGHT,
-                  name=None, reach_floor=0.0) -> Case:
+                  name=None, reach_floor=0.0, initial_flow=False) -> Case:
     """Steady-run case for the unit discharge ``q`` (m²/s): the buffer holds the level
     ``level`` m above the crest (``control = "level"``, the discharge follows; default level
     1.05 times the critical-flow head of ``q``,
     :func:`~sphillway.open_boundaries.head_from_discharge`, for a round-nosed broad crest
     passing about 7 % less than ideal critical flow), or injects ``q`` with its surface
-    there (``"discharge"``); the reach starts at rest at that level.  A short apron (0.1 m):
+    there (``"discharge"``); the reach starts at that level, at rest (or, with
+    ``initial_flow``, moving at the inflow velocity, ``geometry.initial_flow``).  A short apron (0.1 m):
     the flow past the last step edge does not act on the chute.  ``coef_c = 10`` gives
     ``c0 ≈ 25 m/s``, 8 times the fastest chute velocity (~3 m/s).  ``kind`` and
     ``crest_height`` (m) build the same steady run on another spillway preset (e.g.
@@ -86,6 +87,7 @@ def spillway_case(q, dx, scheme=DEFAULT_SCHEME, *, control=None, t_end=None,
         "geometry": {"upstream": "inflow", "reach_length": reach_length or d["reach_length"],
                      **inflow, "initial_head": level,
                      **({"reach_floor": reach_floor} if reach_floor > 0 else {}),
+                     **({"initial_flow": True} if initial_flow else {}),
                      "apron_length": apron_length or d["apron_length"]},
         "particles": {"dx": dx, **opts["particles"]},
         "physics": {"coef_c": coef_c, **opts["physics"], **(physics or {})},

@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 import sphillway
+from sphillway.plotting import draw_particles
 
 L = 0.146  # column width (m)
 G = 9.81
@@ -84,14 +85,9 @@ def main(argv=None) -> int:
     a1.set_ylabel("surge front x/L")
     a1.legend()
     a1.grid(alpha=0.3)
-    pa, w = sim.particles, sim.walls
-    fl = pa.kind == 0
-    a2.scatter(w.x, w.z, s=2, c="0.6", lw=0)
-    sc = a2.scatter(pa.x[fl], pa.z[fl], s=3, c=np.hypot(pa.u, pa.w)[fl], cmap="viridis", lw=0)
-    fig.colorbar(sc, ax=a2, label="speed |u| (m/s)", shrink=0.8)
-    a2.set_aspect("equal")
-    a2.set_xlabel("x (m)")
-    a2.set_ylabel("z (m)")
+    pa = sim.particles
+    state = {"x": pa.x, "z": pa.z, "u": pa.u, "w": pa.w, "kind": pa.kind}
+    draw_particles(a2, state, sim.walls.x, sim.walls.z, "speed")
     a2.set_title(f"t = {sim.time:.3f} s")
     fig.tight_layout()
     png = out / "dam_break.png"

@@ -24,9 +24,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import numpy as np
-
 import sphillway
+from sphillway.plotting import draw_particles
 from sphillway.validation import hager_schwalt as hs
 
 
@@ -63,16 +62,9 @@ def main(argv=None) -> int:
     f = sphillway.read_frame(h5, -1)
     walls = sphillway.analysis.read_output(h5, frames=-1).walls
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(13, 4.5), gridspec_kw={"width_ratios": [2.2, 1]})
-    fl = f["kind"] == 0
-    a1.scatter(walls.x, walls.z, s=2, c="0.6", lw=0)
-    sc = a1.scatter(f["x"][fl], f["z"][fl], s=3, c=np.hypot(f["u"], f["w"])[fl],
-                    cmap="viridis", lw=0)
+    draw_particles(a1, f, walls.x, walls.z, "speed")
     cf = res["crest_free_surface"]
     a1.plot(cf["x"], cf["z_colour"], "r-", lw=1, label="crest free surface (time mean)")
-    fig.colorbar(sc, ax=a1, label="speed |u| (m/s)", shrink=0.8)
-    a1.set_aspect("equal")
-    a1.set_xlabel("x (m)")
-    a1.set_ylabel("z (m)")
     a1.set_title(f"t = {f['time']:.2f} s")
     a1.legend(loc="upper right", fontsize=8)
     H_m, q_m, _ = hs.measured()

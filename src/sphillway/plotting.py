@@ -7,7 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["plot_layout", "plot_frame", "animate", "FIELD_LABELS", "animation_path"]
+__all__ = ["plot_layout", "plot_frame", "draw_particles", "animate", "FIELD_LABELS",
+           "animation_path"]
 
 FIELD_LABELS = {
     "p": "pressure p (Pa)",
@@ -126,6 +127,31 @@ def _check_field(field):
         raise ValueError(f"--field {field!r}; allowed: {', '.join(FIELD_LABELS)}")
 
 
+def draw_particles(ax, frame, walls_x, walls_z, field="speed", s=3.0, colorbar=True):
+    """Draw one state on the matplotlib axes ``ax``: wall particles (``walls_x, walls_z``, m)
+    and dynamic wall particles in grey, inflow/outflow buffer particles in orange, fluid
+    coloured by ``field`` (a key of :data:`FIELD_LABELS`), equal axes in metres.  ``frame``
+    is a dict of arrays with ``x, z, u, w, kind`` (and ``rho``, ``p`` for those fields), as
+    :func:`sphillway.read_frame` returns; ``s`` the marker size (points²).  Returns the
+    fluid's scatter (its colour bar is added unless ``colorbar`` is false)."""
+    _check_field(field)
+    kind = np.asarray(frame["kind"])
+    values = (np.hypot(frame["u"], frame["w"]) if field == "speed"
+              else np.asarray(frame[field]))
+    fluid, buf = kind == 0, kind == 2
+    x, z = np.asarray(frame["x"]), np.asarray(frame["z"])
+    ax.scatter(walls_x, walls_z, s=s, c="0.6", lw=0)
+    ax.scatter(x[~fluid & ~buf], z[~fluid & ~buf], s=s, c="0.6", lw=0)
+    ax.scatter(x[buf], z[buf], s=s, c="tab:orange", lw=0)
+    sc = ax.scatter(x[fluid], z[fluid], s=s, c=values[fluid], cmap="viridis", lw=0)
+    if colorbar:
+        ax.figure.colorbar(sc, ax=ax, label=FIELD_LABELS[field], shrink=0.8)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("z (m)")
+    return sc
+
+
 def plot_frame(output_file, frame=None, time=None, field="speed", path=None) -> Path:
     """One saved frame coloured by ``field`` with walls in grey; returns the PNG path."""
     import h5py
@@ -145,15 +171,8 @@ def plot_frame(output_file, frame=None, time=None, field="speed", path=None) -> 
         t = float(g.attrs["time"])
         wx, wz = f["walls"]["x"][()], f["walls"]["z"][()]
         dx = float(f.attrs["dx"])
-    fluid = d["kind"] == 0
     fig, ax = _figure(np.concatenate([d["x"], wx]), np.concatenate([d["z"], wz]))
-    s = _marker_size(ax, fig, dx, np.concatenate([d["x"], wx]))
-    ax.scatter(wx, wz, s=s, c="0.6", lw=0)
-    buf = d["kind"] == 2
-    ax.scatter(d["x"][~fluid & ~buf], d["z"][~fluid & ~buf], s=s, c="0.6", lw=0)
-    ax.scatter(d["x"][buf], d["z"][buf], s=s, c="tab:orange", lw=0)
-    sc = ax.scatter(d["x"][fluid], d["z"][fluid], s=s, c=d[field][fluid], cmap="viridis", lw=0)
-    fig.colorbar(sc, ax=ax, label=FIELD_LABELS[field], shrink=0.8)
+    draw_particles(ax, d, wx, wz, field, s=_marker_size(ax, fig, dx, np.concatenate([d["x"], wx])))
     ax.set_title(f"{Path(output_file).name}: frame {names[idx]}, t = {t:.3f} s")
     fig.tight_layout()
     path = Path(path) if path else Path(output_file).with_name(

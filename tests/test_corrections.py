@@ -18,6 +18,7 @@ from sphillway.equations import (
     riemann_pressure_gradient,
     riemann_star_state,
     riemann_star_state_split,
+    riemann_pair_state,
 )
 from sphillway.geometry import Layout
 from sphillway.neighbours import build_cell_list, cell_size
@@ -143,6 +144,27 @@ def test_split_star_state_is_the_star_state_with_its_own_jumps():
     u_star, p_star = riemann_star_state_split(*args, inv, 0.0, 0.0)
     assert p_star == pytest.approx((z_b * 500.0 + z_a * 800.0) * inv, rel=1e-15)
     assert u_star == pytest.approx((z_a * 0.3 - z_b * 0.2) * inv, rel=1e-15)
+
+
+def test_riemann_pair_state_projects_on_the_pair_line():
+    """The pair state by hand: e = (r_b - r_a)/|r_ab|, U = u·e, jumps of the lagged state
+    projected on e (and limited when asked), then the split star state."""
+    z_a, z_b, rho_sum, eta = 1000.0 * 20.0, 1010.0 * 21.0, 2010.0, 3.0
+    dx, dz = -0.006, 0.008  # r_a - r_b, |r_ab| = 0.01
+    ua, wa, ub, wb = 0.3, -0.1, -0.2, 0.4
+    du_l, dw_l, dp_l = 0.45, -0.55, -250.0
+    ex, ez = 0.6, -0.8
+    un_a, un_b = ua * ex + wa * ez, ub * ex + wb * ez
+    jump = du_l * ex + dw_l * ez
+    inv = 1.0 / (z_a + z_b)
+    for limited in (False, True):
+        got = riemann_pair_state(dx, dz, 100.0, ua, wa, ub, wb, du_l, dw_l, 500.0, 800.0, dp_l,
+                                 z_a, z_b, rho_sum, limited, eta)
+        j = jump * (riemann_dissipation_limiter(jump, rho_sum, inv, eta) if limited else 1.0)
+        want = (ex, ez, un_a, un_b,
+                *riemann_star_state_split(un_a, un_b, 500.0, 800.0, z_a, z_b, inv, dp_l, j))
+        assert got == pytest.approx(want, rel=1e-13, abs=1e-15)
+    assert 0.0 < riemann_dissipation_limiter(jump, rho_sum, inv, eta) < 1.0  # the limiter acts
 
 
 def test_riemann_dissipation_limiter_zhang_2017():

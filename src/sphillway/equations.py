@@ -185,6 +185,29 @@ def riemann_dissipation_limiter(du_n, rho_sum, inv_z_sum, eta):
 
 
 @njit(inline="always", cache=True)
+def riemann_pair_state(dx, dz, inv_r, u_a, w_a, u_b, w_b, du_lag, dw_lag, p_a, p_b, dp_lag,
+                       z_a, z_b, rho_sum, limited, eta):
+    """The star state of the pair ``ab`` along ``e = (r_b - r_a)/|r_ab|``, as both
+    interaction loops need it: ``(e_x, e_z, U_a, U_b, U*, P*)`` with ``U = u·e`` (m/s),
+    :func:`riemann_star_state_split` of the current normal velocities and pressures ``p``
+    (Pa) and the lagged jumps ``ΔU = (Δu_lag, Δw_lag)·e`` and ``ΔP = dp_lag``.
+    ``(dx, dz) = r_a - r_b`` (m), ``inv_r = 1/|r_ab|``; ``z`` the impedances ``ρc``,
+    ``rho_sum = ρ_a + ρ_b``; ``limited`` scales ``ΔU`` by :func:`riemann_dissipation_limiter`
+    with ``eta``."""
+    ex = -dx * inv_r
+    ez = -dz * inv_r
+    un_a = u_a * ex + w_a * ez
+    un_b = u_b * ex + w_b * ez
+    inv_z = 1.0 / (z_a + z_b)
+    jump = du_lag * ex + dw_lag * ez
+    if limited:
+        jump *= riemann_dissipation_limiter(jump, rho_sum, inv_z, eta)
+    u_star, p_star = riemann_star_state_split(un_a, un_b, p_a, p_b, z_a, z_b, inv_z, dp_lag,
+                                              jump)
+    return ex, ez, un_a, un_b, u_star, p_star
+
+
+@njit(inline="always", cache=True)
 def riemann_pressure_gradient(m_b, p_star, rho_a, rho_b):
     """Vila-form momentum factor ``du_a/dt += -m_b 2P*/(ρ_a ρ_b) ∇_a W_ab``; multiply by
     ``(gx, gz)``.  For ``P* = P_a = P_b`` and ``ρ_a = ρ_b`` it equals

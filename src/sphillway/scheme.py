@@ -38,9 +38,8 @@ from .equations import (
     laminar_viscosity,
     pressure_gradient,
     riemann_continuity,
-    riemann_dissipation_limiter,
+    riemann_pair_state,
     riemann_pressure_gradient,
-    riemann_star_state_split,
     sound_speed,
     sps_stress,
     viscous_time_step_factor,
@@ -259,20 +258,11 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
                     udotr = du * dx + dw * dz
                     inv_r2eta = 1.0 / (r2 + eta2)
                     if use_riemann:
-                        # e = (r_b - r_a)/|r_ab|; U = u·e
-                        inv_r = 1.0 / r
-                        ex = -dx * inv_r
-                        ez = -dz * inv_r
-                        un_a = ua * ex + wa * ez
-                        un_b = u[b] * ex + w[b] * ez
-                        z_imp_b = imp[b]
-                        inv_z = 1.0 / (z_imp_a + z_imp_b)
                         # means from the current state, jumps from the lagged one
-                        jump = (ul_a - u_lag[b]) * ex + (wl_a - w_lag[b]) * ez
-                        if use_limiter:
-                            jump *= riemann_dissipation_limiter(jump, rho_a + rho[b], inv_z, eta)
-                        u_star, p_star = riemann_star_state_split(
-                            un_a, un_b, p_a, p[b], z_imp_a, z_imp_b, inv_z, pl_a - p_lag[b], jump)
+                        ex, ez, un_a, un_b, u_star, p_star = riemann_pair_state(
+                            dx, dz, 1.0 / r, ua, wa, u[b], w[b], ul_a - u_lag[b],
+                            wl_a - w_lag[b], p_a, p[b], pl_a - p_lag[b], z_imp_a, imp[b],
+                            rho_a + rho[b], use_limiter, eta)
                         # u_a - u*: only the part along e meets ∇W (which is along e)
                         dn = un_a - u_star
                         d_rho += riemann_continuity(v_b, rho_a, dn * ex, dn * ez, gx, gz)
@@ -558,19 +548,10 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                         udotr = du * dx + dw * dz
                         inv_r2eta = 1.0 / (r2 + eta2)
                         if use_riemann:
-                            inv_r = 1.0 / r
-                            ex = -dx * inv_r
-                            ez = -dz * inv_r
-                            un_a = ua * ex + wa * ez
-                            un_b = u[b] * ex + w[b] * ez
-                            z_b = imp[b]
-                            inv_z = 1.0 / (z_a + z_b)
-                            jump = (ul_a - u_lag[b]) * ex + (wl_a - w_lag[b]) * ez
-                            if use_limiter:
-                                jump *= riemann_dissipation_limiter(jump, rho_a + rho_b, inv_z,
-                                                                    eta)
-                            u_star, p_star = riemann_star_state_split(
-                                un_a, un_b, p_a, p[b], z_a, z_b, inv_z, pl_a - p_lag[b], jump)
+                            ex, ez, un_a, un_b, u_star, p_star = riemann_pair_state(
+                                dx, dz, 1.0 / r, ua, wa, u[b], w[b], ul_a - u_lag[b],
+                                wl_a - w_lag[b], p_a, p[b], pl_a - p_lag[b], z_a, imp[b],
+                                rho_a + rho_b, use_limiter, eta)
                             a_drho += riemann_continuity(v_b, rho_a, (un_a - u_star) * ex,
                                                                (un_a - u_star) * ez, gax, gaz)
                             acc[c, kk, 0] += riemann_continuity(v_a, rho_b, (u_star - un_b) * ex,

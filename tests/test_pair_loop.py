@@ -17,6 +17,7 @@ CONFIGS = {
                                          "boundary": "dynamic"},
     "delta+mdbc+wendland": {"density_filter": "delta", "boundary": "mdbc",
                             "kernel": "wendland"},
+    "delta_fourtakas+tensile": {"density_filter": "delta_fourtakas", "tensile_correction": True},
 }
 
 

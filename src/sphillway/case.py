@@ -136,6 +136,10 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "riemann_limiter": Key(False, bool,
                                doc="with density_filter = riemann: the low-dissipation limiter "
                                    "of Zhang, Hu & Adams (2017) on the pressure jump"),
+        "tensile_correction": Key(False, bool,
+                                  doc="Monaghan (2000) artificial stress against particle "
+                                      "clumping under negative pressure (as DualSPHysics with "
+                                      "the cubic spline)"),
         "filter_interval": Key(30, int, lo=1, doc="steps between Shepard / MLS filter passes"),
         "wall_rows": Key(2, int, lo=1, hi=4,
                          doc="rows of dynamic wall particles (dx/2 apart, staggered)"),

@@ -27,6 +27,8 @@ __all__ = [
     "riemann_star_state",
     "riemann_continuity",
     "riemann_pressure_gradient",
+    "tensile_stress",
+    "tensile_correction",
     "delta_sph_diffusion",
     "hydrostatic_density_difference",
     "invert_2x2",
@@ -69,6 +71,25 @@ def pressure_gradient(m_b, p_over_rho2_a, p_over_rho2_b):
     """Scalar factor of the symmetric pressure term,
     ``du_a/dt += -m_b (P_a/ρ_a² + P_b/ρ_b²) ∇_a W_ab``; multiply by ``(gx, gz)``."""
     return -m_b * (p_over_rho2_a + p_over_rho2_b)
+
+
+@njit(inline="always", cache=True)
+def tensile_stress(p_over_rho2):
+    """``R_a = ε P_a/ρ_a²`` of :func:`tensile_correction` (m⁵/(kg s²), as ``P/ρ²``):
+    ``ε = -0.2`` under tension (``P < 0``, so ``R > 0`` pushes the pair apart) and ``0.01``
+    under compression (Monaghan 2000; the values DualSPHysics uses with the cubic spline)."""
+    return p_over_rho2 * (0.01 if p_over_rho2 > 0.0 else -0.2)
+
+
+@njit(inline="always", cache=True)
+def tensile_correction(m_b, w_ratio, r_a, r_b):
+    """Monaghan (2000) artificial stress against the tensile (clumping) instability,
+    ``du_a/dt += -m_b (R_a + R_b) f_ab^4 ∇_a W_ab`` with ``f_ab = W_ab/W(Δx)``
+    (``w_ratio``) and ``R`` from :func:`tensile_stress`; multiply by ``(gx, gz)``.  It acts
+    only between particles closer than the lattice spacing (``f`` grows above 1 there) and
+    repels pairs whose pressure is negative, where the pressure term itself attracts them."""
+    f2 = w_ratio * w_ratio
+    return -m_b * (r_a + r_b) * f2 * f2
 
 
 @njit(inline="always", cache=True)

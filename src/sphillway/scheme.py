@@ -42,6 +42,8 @@ from .equations import (
     riemann_pressure_gradient,
     sound_speed,
     sps_stress,
+    tensile_correction,
+    tensile_stress,
     viscous_time_step_factor,
     xsph_velocity,
 )
@@ -78,7 +80,7 @@ _FLUID = 0
 _WALL = 1
 
 
-def _term_switches(kernel, viscosity, density_term, kernel_correction):
+def _term_switches(kernel, viscosity, density_term, kernel_correction, tensile=False):
     """The options of a run, checked, as the constants the loop factories compile in:
     the kernel code and one switch per term."""
     if viscosity not in VISCOSITY_MODELS:
@@ -96,12 +98,12 @@ def _term_switches(kernel, viscosity, density_term, kernel_correction):
             density_term in ("riemann", "riemann_limited"),
             density_term in ("delta", "delta_fourtakas"),
             density_term == "delta_fourtakas", kernel_correction == "kernel",
-            kernel_correction == "gradient", density_term == "riemann_limited")
+            kernel_correction == "gradient", density_term == "riemann_limited", bool(tensile))
 
 
 @lru_cache(maxsize=None)
 def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
-                     kernel_correction: str = "none"):
+                     kernel_correction: str = "none", tensile: bool = False):
     """Build the fused interaction loop for one configuration.
 
     The returned function has the signature::
@@ -152,8 +154,8 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
     "gather"``.
     """
     (kid, use_laminar, use_sps, use_artificial, use_riemann, use_delta, use_fourtakas,
-     use_shepard_kc, use_gradient_kc, use_limiter) = _term_switches(
-        kernel, viscosity, density_term, kernel_correction)
+     use_shepard_kc, use_gradient_kc, use_limiter, use_tensile) = _term_switches(
+        kernel, viscosity, density_term, kernel_correction, tensile)
     eta = RIEMANN_LIMITER_ETA
 
     @njit(parallel=True, cache=True, fastmath=True, error_model="numpy")
@@ -170,6 +172,7 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
         eta2 = 0.01 * h * h
         delta_h_c0 = delta * h * c0
         w_self = kernel_w(kid, 0.0, h)
+        inv_w_dx = 1.0 / kernel_w(kid, dl, h)  # tensile correction: f_ab = W_ab/W(dx)
         # per-particle factors, computed once instead of once per pair
         for a in prange(n):
             p_rho2[a] = p[a] / (rho[a] * rho[a])
@@ -185,6 +188,7 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
             p_a = p[a]
             fluid_a = kind[a] != _WALL
             p_rho2_a = p_rho2[a]
+            tens_a = tensile_stress(p_rho2_a) if use_tensile else 0.0
             c_a = sound_speed(rho_a, rho0, c0)
             z_imp_a = imp[a] if use_riemann else 0.0
             ul_a = u_lag[a]
@@ -287,6 +291,9 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
                         fp = riemann_pressure_gradient(m_b, p_star, rho_a, rho[b])
                     else:
                         fp = pressure_gradient(m_b, p_rho2_a, p_rho2[b])
+                    if use_tensile:
+                        fp += tensile_correction(m_b, w_ab * inv_w_dx, tens_a,
+                                                 tensile_stress(p_rho2[b]))
                     if use_artificial:
                         fp += artificial_viscosity(m_b, alpha, h, c_a,
                                                    sound_speed(rho[b], rho0, c0),
@@ -375,7 +382,7 @@ def time_step(ax, az, rho, cv, kind, h, c0, rho0, cfl, threads):
 
 @lru_cache(maxsize=None)
 def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none",
-                          kernel_correction: str = "none"):
+                          kernel_correction: str = "none", tensile: bool = False):
     """The loop of :func:`make_interaction`, visiting each pair once.
 
     Same physics and the same signature, plus two trailing arguments ``acc, nchunks``: ``acc``
@@ -393,8 +400,8 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
     to round-off (tested).
     """
     (kid, use_laminar, use_sps, use_artificial, use_riemann, use_delta, use_fourtakas,
-     use_shepard_kc, use_gradient_kc, use_limiter) = _term_switches(
-        kernel, viscosity, density_term, kernel_correction)
+     use_shepard_kc, use_gradient_kc, use_limiter, use_tensile) = _term_switches(
+        kernel, viscosity, density_term, kernel_correction, tensile)
     eta = RIEMANN_LIMITER_ETA
     reach = CELL_REACH
     # accumulator rows: 0-5 always (drho, ax, az, xu, xw, cv), then the velocity gradient
@@ -417,6 +424,7 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
         eta2 = 0.01 * h * h
         delta_h_c0 = delta * h * c0
         w_self = kernel_w(kid, 0.0, h)
+        inv_w_dx = 1.0 / kernel_w(kid, dl, h)  # tensile correction: f_ab = W_ab/W(dx)
         for a in prange(n):
             p_rho2[a] = p[a] / (rho[a] * rho[a])
             vol[a] = mass[a] / rho[a]
@@ -456,6 +464,7 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                 # compiler, which would otherwise reload them for every pair
                 p_a = p[a]
                 p_rho2_a = p_rho2[a]
+                tens_a = tensile_stress(p_rho2_a) if use_tensile else 0.0
                 z_a = imp[a] if use_riemann else 0.0
                 ul_a = u_lag[a]
                 wl_a = w_lag[a]
@@ -583,6 +592,9 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                             fp = riemann_pressure_gradient(1.0, p_star, rho_a, rho_b)
                         else:
                             fp = pressure_gradient(1.0, p_rho2_a, p_rho2[b])
+                        if use_tensile:
+                            fp += tensile_correction(1.0, w_ab * inv_w_dx, tens_a,
+                                                     tensile_stress(p_rho2[b]))
                         if use_artificial:
                             fp += artificial_viscosity(1.0, alpha, h,
                                                        c_a, sound_speed(rho_b, rho0, c0),

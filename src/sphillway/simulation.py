@@ -160,7 +160,7 @@ class Simulation:
         if ph["riemann_limiter"]:
             density_term = "riemann_limited"
         self._interact = factory(ph["kernel"], ph["viscosity"], density_term,
-                                 self._kernel_correction)
+                                 self._kernel_correction, ph["tensile_correction"])
         self.forces: dict[str, np.ndarray] = {}
         self.time = 0.0
         self.step_count = 0

@@ -131,6 +131,10 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
     :func:`~sphillway.equations.riemann_dissipation_limiter` (Zhang et al. 2017, ``η`` =
     :data:`RIEMANN_LIMITER_ETA`) of the lagged velocity jump.
 
+    ``tensile`` adds Monaghan's artificial stress to the pressure term of every pair
+    (:func:`~sphillway.equations.tensile_correction`, ``f_ab = W_ab/W(dl)``, ``dl`` the
+    particle spacing).
+
     ``txx, txz, tzz`` are ``τ/ρ²`` (see :func:`sphillway.equations.sps_stress`).  Fluid
     particles get every term; dynamic wall particles (``kind == 1``) only the continuity term;
     ``xu, xw`` is the XSPH correction (without ``ε``), ``cv`` the viscous time-step factor.

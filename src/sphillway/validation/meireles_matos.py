@@ -68,12 +68,12 @@ def spillway_case(q, dx, scheme=DEFAULT_SCHEME, *, control=None, t_end=None,
     :func:`~sphillway.open_boundaries.head_from_discharge`, for a round-nosed broad crest
     passing about 7 % less than ideal critical flow), or injects ``q`` with its surface
     there (``"discharge"``); the reach starts at that level, at rest (or, with
-    ``initial_flow``, moving at the inflow velocity, ``geometry.initial_flow``).  A short apron (0.1 m):
-    the flow past the last step edge does not act on the chute.  ``coef_c = 10`` gives
-    ``c0 ≈ 25 m/s``, 8 times the fastest chute velocity (~3 m/s).  ``kind`` and
-    ``crest_height`` (m) build the same steady run on another spillway preset (e.g.
-    ``"thesis:G1-H06-2.0"`` with its spillway height, :mod:`sphillway.sweep`); ``name``
-    the ``case.name`` label; ``reach_floor`` (m) raises the inflow reach's floor
+    ``initial_flow``, moving at the inflow velocity, ``geometry.initial_flow``).  A
+    short apron (0.1 m): the flow past the last step edge does not act on the chute.
+    ``coef_c = 10`` gives ``c0 ≈ 25 m/s``, 8 times the fastest chute velocity (~3 m/s).
+    ``kind`` and ``crest_height`` (m) build the same steady run on another spillway preset
+    (e.g. ``"thesis:G1-H06-2.0"`` with its spillway height, :mod:`sphillway.sweep`);
+    ``name`` the ``case.name`` label; ``reach_floor`` (m) raises the inflow reach's floor
     (``geometry.reach_floor``)."""
     d = STEADY_DEFAULTS
     level = level or d["level_factor"] * head_from_discharge(q, crest_height - reach_floor, G)

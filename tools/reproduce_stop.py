@@ -1,5 +1,7 @@
-"""Rerun one thesis sweep task exactly and record what happens where it stopped.
+"""Rerun one sweep task exactly and record what happens where it stopped.
 
+The task is taken by case id and h_c/h_s (or by its full name) from a sweep file (default
+examples/sweeps/thesis_aeration.toml), so that its case is the sweep's own, settings and all.
 A task stopped by the blow-up guard is reproducible only with the same output schedule (the
 particle order, hence the round-off, follows it), so this runs the task's case unchanged,
 writing its frames to OUT.h5, and reads the particles within 0.15 m of (x, z) every 0.5 ms
@@ -11,20 +13,26 @@ cure can be tried on the same task.  Writes OUT.h5 and OUT.pkl (the records).
   PYTHONPATH=src python3 tools/reproduce_stop.py G1-I09-3.0-3 1.75 --t-from 3.4 \
       --x 0.795 --z 0.869 --out /tmp/stop            # the sixth session's record
   PYTHONPATH=src python3 tools/reproduce_stop.py G1-H12-2.5 1.45 --set kernel=wendland
+  PYTHONPATH=src python3 tools/reproduce_stop.py G2-I05-3.0-3 8.5 \
+      --sweep examples/sweeps/thesis_cavitation.toml
 """
 
 from __future__ import annotations
 
 import argparse
 import pickle
+import copy
 import time
+from pathlib import Path
 
 import numpy as np
 from scipy.spatial import cKDTree
 
 from sphillway import Case, Simulation
 from sphillway.simulation import SimulationError
-from sphillway.sweep import thesis_tasks
+from sphillway.sweep import load_sweep
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def _value(text):
@@ -36,12 +44,27 @@ def _value(text):
         return text
 
 
+def find_task(sweep_file, case_id, hc_over_hs=None) -> dict:
+    """The task of ``sweep_file`` named ``case_id`` or with that case id and ``h_c/h_s``
+    (matched to 1e-6); a ``ValueError`` listing the sweep's tasks when there is none."""
+    sweep = load_sweep(sweep_file)
+    for task in sweep.tasks:
+        par = task["parameters"]
+        if task["name"] == case_id or (
+                par.get("case_id") == case_id and hc_over_hs is not None
+                and abs(par.get("hc_over_hs_target", -1.0) - hc_over_hs) < 1e-6):
+            return copy.deepcopy(task)
+    raise ValueError(f"no task {case_id} h_c/h_s = {hc_over_hs} in {sweep_file}; its tasks: "
+                     + ", ".join(sweep.task_names()))
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("case_id")
-    ap.add_argument("hc_over_hs", type=float)
-    ap.add_argument("--dx", type=float, default=0.01)
-    ap.add_argument("--t-end", type=float, default=5.0)
+    ap.add_argument("case_id", help="case id (e.g. G1-H12-2.5) or a task's full name")
+    ap.add_argument("hc_over_hs", type=float, nargs="?", default=None)
+    ap.add_argument("--sweep", default=str(ROOT / "examples" / "sweeps" / "thesis_aeration.toml"),
+                    help="the sweep file holding the task")
+    ap.add_argument("--t-end", type=float, default=None, help="stop here (s; default the task's)")
     ap.add_argument("--t-from", type=float, default=None, help="record near (x, z) from here")
     ap.add_argument("--x", type=float, default=0.0)
     ap.add_argument("--z", type=float, default=0.0)
@@ -49,11 +72,13 @@ def main(argv=None) -> int:
                     help="physics option (repeatable)")
     ap.add_argument("--out", default="stop")
     args = ap.parse_args(argv)
-    physics = {k: _value(v) for k, v in (s.split("=", 1) for s in args.set)} or None
-    # the thesis sweep files' settings (examples/sweeps/thesis_*.toml)
-    task = thesis_tasks([args.case_id], args.dx, args.t_end, hc_over_hs=[args.hc_over_hs],
-                        approach_factor=1.0, initial_flow=True, physics=physics)[0]
-    sim = Simulation(Case.from_dict(task["case"]))
+    task = find_task(args.sweep, args.case_id, args.hc_over_hs)
+    raw = task["case"]
+    raw["physics"].update({k: _value(v) for k, v in (s.split("=", 1) for s in args.set)})
+    if args.t_end is not None:
+        raw["run"]["t_end"] = args.t_end
+    dx = raw["particles"]["dx"]
+    sim = Simulation(Case.from_dict(raw))
     near, clumps = [], []
 
     def record_near(s):
@@ -70,7 +95,7 @@ def main(argv=None) -> int:
         fl = pa.kind[:n] == 0
         pts = np.column_stack([pa.x[:n][fl], pa.z[:n][fl]])
         d = cKDTree(pts).query(pts, k=2)[0][:, 1]
-        clumps.append((s.time, float(d.min()) / args.dx, int((d < 0.3 * args.dx).sum()),
+        clumps.append((s.time, float(d.min()) / dx, int((d < 0.3 * dx).sum()),
                        int(fl.sum())))
 
     sim.add_callback(record_near, 0.0005)
@@ -82,7 +107,7 @@ def main(argv=None) -> int:
         error = str(exc)
     with open(f"{args.out}.pkl", "wb") as f:
         pickle.dump({"near": near, "clumps": clumps, "error": error}, f)
-    print(f"{args.case_id} h_c/h_s = {args.hc_over_hs:g}: t = {sim.time:.4f} s, step "
+    print(f"{task['name']}: t = {sim.time:.4f} s, step "
           f"{sim.step_count}, {time.perf_counter() - t0:.0f} s wall; {error or 'no stop'}")
     for t, dmin, n_close, n in clumps[::10]:
         print(f"  t = {t:5.2f} s: closest pair {dmin:.3f} dx, {n_close} of {n} closer than 0.3 dx")

@@ -43,6 +43,9 @@ SCHEMES: dict[str, dict] = {
                                                       "riemann_limiter": True}},
     "delta": {"physics": {"density_filter": "delta"}},
     "delta_fourtakas": {"physics": {"density_filter": "delta_fourtakas"}},
+    # the validation scheme without XSPH: the setting that lets the thesis sweep tasks
+    # at dx = 0.01 m run to their end (docs/study.md, "Sixth session")
+    "delta_fourtakas_no_xsph": {"physics": {"density_filter": "delta_fourtakas", "xsph": 0.0}},
     "kernel_correction+delta_fourtakas": {"physics": {"kernel_correction": "kernel",
                                                       "density_filter": "delta_fourtakas"}},
     "mdbc+delta_fourtakas": {"physics": {"boundary": "mdbc",

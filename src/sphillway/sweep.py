@@ -11,7 +11,7 @@ A *sweep file* (TOML) holds one ``[sweep]`` table::
     t_end = 6.0                     # simulated time of each run (s)
     window = 2.0                    # averaging window at the end of each run (s)
     output_interval = 0.05          # time between saved frames (s)
-    scheme = "delta_fourtakas"      # numerical scheme (sphillway.validation.SCHEMES)
+    scheme = "delta_fourtakas_no_xsph"   # numerical scheme (sphillway.validation.SCHEMES)
     prototype_scale = 12.0          # λ of the cavitation index at prototype scale
     cases = ["G1-H06-2.0", ...]     # thesis case ids (data/thesis_cases.csv), or ["all"]
     discharges = "three_in_skimming_range"   # or: hc_over_hs = [2.0, 2.4]
@@ -102,8 +102,10 @@ SWEEP_SCHEMA: dict[str, Key] = {
     "window": Key(0.0, float, lo=0.0,
                   doc="averaging window at the end of each run (s); 0 = the last 5 frames"),
     "output_interval": Key(0.05, float, **_POS, doc="time between saved frames (s)"),
-    "scheme": Key("delta_fourtakas", str, doc="numerical scheme name "
-                                              "(sphillway.validation.SCHEMES)"),
+    # the default is sphillway.validation.DEFAULT_SCHEME (not imported here: that would load
+    # the solver on every `sphillway sweep --estimate`; a test keeps the two equal)
+    "scheme": Key("delta_fourtakas_no_xsph", str, doc="numerical scheme name "
+                                                      "(sphillway.validation.SCHEMES)"),
     "prototype_scale": Key(12.0, float, **_POS,
                            doc="length ratio λ of the prototype for the cavitation index"),
     "discharges": Key("", str, doc="rule for the discharges of every case: "
@@ -181,7 +183,8 @@ def _task_name(case_id, hc_hs, dx):
 
 
 def thesis_tasks(case_ids, dx, t_end, *, discharges="three_in_skimming_range",
-                 hc_over_hs=None, window=2.0, output_interval=0.05, scheme="delta_fourtakas",
+                 hc_over_hs=None, window=2.0, output_interval=0.05,
+                 scheme="delta_fourtakas_no_xsph",
                  physics=None, run=None, threads=1, level_factor=1.05, reach_factor=2.0,
                  approach_factor=0.0, initial_flow=False, apron_length=0.1, coef_c=10.0,
                  prototype_scale=12.0) -> list[dict]:

@@ -9,8 +9,9 @@ upstream head.  The 2013 study got -9.0 to -12.8 % at dx = 0.01 m.
 Budget: the three heads below (the smallest, a middle and the largest of the six) take about
 8 minutes on 2 idle cores; all six would take about 15, too much beside the spillway tests
 in the 20 minutes of tests/validation (docs/validation.md has all six, from
-``benchmarks/validation/hager_schwalt.py``).  Measured with these settings (2 threads):
-+0.7 % (0.0607 m), +6.7 % (0.1392 m), +4.2 % (0.2047 m).
+``benchmarks/validation/hager_schwalt.py``).  Measured with the validation scheme (XSPH off)
+on one thread: +1.5 % (0.0607 m), +6.6 % (0.1392 m), +3.5 % (0.2047 m); with XSPH, on two
+threads: +0.7, +6.7, +4.2 %.
 """
 
 import math
@@ -24,7 +25,7 @@ pytestmark = pytest.mark.slow
 DX = 0.01
 #: the subset run here: both ends of Hager & Schwalt's range and the middle
 HEADS = (0.0607, 0.1392, 0.2047)
-SCHEME = "delta_fourtakas"
+SCHEME = hs.DEFAULT_SCHEME
 
 
 @pytest.fixture(scope="module")

@@ -12,11 +12,13 @@ four discharges take about 12 and are in ``benchmarks/validation/meireles_matos.
 docs/validation.md).  dx = 0.005 m at h_c/h_s = 1.74 alone takes longer than the budget; it
 runs only with ``SPHILLWAY_VALIDATION_FULL=1``.
 
-Measured (docs/validation.md, dx = 0.01 m, 2 threads): critical depth -5.5 % (1.27) and
--3.7 % (1.74); L_i -64 % and -67 %: at dx = 0.01 m the clear-water depth on the chute is
-3-4 particles, the velocity profiles are smoothed over the whole depth and the boundary
-layer reaches the surface at the second step edge.  Those bands are strict expected failures
-beside looser guards that pass.
+Measured with the validation scheme (XSPH off, dx = 0.01 m, 2 threads): critical depth
+-4.2 % (1.27); on one thread -5.4 % (1.27) and -2.6 % (1.74) (docs/validation.md; with XSPH
+-5.5 % and -3.7 %): at 1.27 the band is met by less than a point, and the thread count's
+round-off moves the window mean by about one.  L_i -70 % and -74 % (one thread): at
+dx = 0.01 m the clear-water depth on the chute is 3-4 particles, the velocity profiles are
+smoothed over the whole depth and the boundary layer reaches the surface at the second step
+edge.  That band is a strict expected failure beside looser guards that pass.
 """
 
 import math
@@ -53,11 +55,7 @@ def test_spillway_dx_01_runs_steady_at_the_measured_discharge(runs_01, hc_hs):
     assert 0.05 < r["L_i"] < 1.118  # somewhere on the ten steps
 
 
-@pytest.mark.parametrize("hc_hs", [
-    pytest.param(1.27, marks=pytest.mark.xfail(
-        strict=True, reason="measured -5.5 % at dx = 0.01 m (Froude 1.09-1.14 at the five "
-                            "sections: critical flow lies upstream of ½ the crest)")),
-    1.74])
+@pytest.mark.parametrize("hc_hs", HC_HS)
 def test_spillway_dx_01_critical_depth_within_5_percent(runs_01, hc_hs):
     """dx = 0.01 m: the depth at the critical section (between ½ and ⅔ of the crest, Froude
     number closest to 1) within 5 % of (q²/g)^(1/3) (issue 7)."""
@@ -65,7 +63,7 @@ def test_spillway_dx_01_critical_depth_within_5_percent(runs_01, hc_hs):
     assert abs(r["depth_error"]) < 0.05, f"{100 * r['depth_error']:+.1f} %"
 
 
-@pytest.mark.xfail(strict=True, reason="L_i -64 % (1.27) and -67 % (1.74) at dx = 0.01 m: "
+@pytest.mark.xfail(strict=True, reason="L_i -70 % (1.27) and -74 % (1.74) at dx = 0.01 m: "
                    "3-4 particles across the flow, the boundary layer meets the surface at the "
                    "second step edge")
 @pytest.mark.parametrize("hc_hs", HC_HS)

@@ -61,10 +61,12 @@ SCHEMES: dict[str, dict] = {
 }
 SCHEMES["study"] = SCHEMES["kernel_correction+riemann"]
 
-#: the scheme the validation runs use unless told otherwise (chosen in docs/validation.md):
-#: Fourtakas δ-SPH with the defaults otherwise (cubic spline, laminar + SPS, repulsive walls,
-#: Verlet, Cartesian lattice)
-DEFAULT_SCHEME = "delta_fourtakas"
+#: the scheme the validation runs and the sweeps use unless told otherwise (chosen in
+#: docs/validation.md): Fourtakas δ-SPH without XSPH, the defaults otherwise (cubic spline,
+#: laminar + SPS, repulsive walls, Verlet, Cartesian lattice).  XSPH off since the seventh
+#: session: the validation numbers are the same within their noise, and with XSPH a third of
+#: the thesis sweep tasks at dx = 0.01 m stop at the blow-up guard (docs/study.md)
+DEFAULT_SCHEME = "delta_fourtakas_no_xsph"
 
 
 def scheme_options(scheme) -> dict:

@@ -11,7 +11,8 @@ neighbour closer than 0.3 dx.  Physics options (--set key=value) change the run,
 cure can be tried on the same task.  Writes OUT.h5 and OUT.pkl (the records).
 
   PYTHONPATH=src python3 tools/reproduce_stop.py G1-I09-3.0-3 1.75 --t-from 3.4 \
-      --x 0.795 --z 0.869 --out /tmp/stop            # the sixth session's record
+      --x 0.795 --z 0.869 --set xsph=0.5 --out /tmp/stop   # the sixth session's record
+                                                      # (the sweeps had XSPH on then)
   PYTHONPATH=src python3 tools/reproduce_stop.py G1-H12-2.5 1.45 --set kernel=wendland
   PYTHONPATH=src python3 tools/reproduce_stop.py G2-I05-3.0-3 8.5 \
       --sweep examples/sweeps/thesis_cavitation.toml
@@ -20,8 +21,8 @@ cure can be tried on the same task.  Writes OUT.h5 and OUT.pkl (the records).
 from __future__ import annotations
 
 import argparse
-import pickle
 import copy
+import pickle
 import time
 from pathlib import Path
 

@@ -211,10 +211,6 @@ def test_example_sweeps_are_valid():
     night, fine = load_sweep(d / "thesis_night.toml"), load_sweep(d / "thesis_dx0005.toml")
     assert len(night.tasks) == len(fine.tasks) == 78
     assert night.settings["dx"] == 0.01 and fine.settings["dx"] == 0.005
-    # the sweep's default scheme is the validation's (sweep.py restates the name)
-    from sphillway.sweep import SWEEP_SCHEMA
-    from sphillway.validation import DEFAULT_SCHEME
-    assert SWEEP_SCHEMA["scheme"].default == DEFAULT_SCHEME
     # XSPH off in every thesis task: with it a third of the tasks stop at dx = 0.01 m
     # (docs/study.md); δ-SPH Fourtakas as in the validation
     for t in night.tasks + fine.tasks:

@@ -21,7 +21,6 @@ cure can be tried on the same task.  Writes OUT.h5 and OUT.pkl (the records).
 from __future__ import annotations
 
 import argparse
-import copy
 import pickle
 import time
 from pathlib import Path
@@ -54,7 +53,7 @@ def find_task(sweep_file, case_id, hc_over_hs=None) -> dict:
         if task["name"] == case_id or (
                 par.get("case_id") == case_id and hc_over_hs is not None
                 and abs(par.get("hc_over_hs_target", -1.0) - hc_over_hs) < 1e-6):
-            return copy.deepcopy(task)
+            return task
     raise ValueError(f"no task {case_id} h_c/h_s = {hc_over_hs} in {sweep_file}; its tasks: "
                      + ", ".join(sweep.task_names()))
 

@@ -56,6 +56,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .case import Case, CaseError, Key, check_section
+from .validation.common import DEFAULT_SCHEME
 
 try:  # Python >= 3.11
     import tomllib
@@ -102,10 +103,8 @@ SWEEP_SCHEMA: dict[str, Key] = {
     "window": Key(0.0, float, lo=0.0,
                   doc="averaging window at the end of each run (s); 0 = the last 5 frames"),
     "output_interval": Key(0.05, float, **_POS, doc="time between saved frames (s)"),
-    # the default is sphillway.validation.DEFAULT_SCHEME (not imported here: that would load
-    # the solver on every `sphillway sweep --estimate`; a test keeps the two equal)
-    "scheme": Key("delta_fourtakas_no_xsph", str, doc="numerical scheme name "
-                                                      "(sphillway.validation.SCHEMES)"),
+    "scheme": Key(DEFAULT_SCHEME, str, doc="numerical scheme name "
+                                           "(sphillway.validation.SCHEMES)"),
     "prototype_scale": Key(12.0, float, **_POS,
                            doc="length ratio λ of the prototype for the cavitation index"),
     "discharges": Key("", str, doc="rule for the discharges of every case: "
@@ -183,8 +182,7 @@ def _task_name(case_id, hc_hs, dx):
 
 
 def thesis_tasks(case_ids, dx, t_end, *, discharges="three_in_skimming_range",
-                 hc_over_hs=None, window=2.0, output_interval=0.05,
-                 scheme="delta_fourtakas_no_xsph",
+                 hc_over_hs=None, window=2.0, output_interval=0.05, scheme=DEFAULT_SCHEME,
                  physics=None, run=None, threads=1, level_factor=1.05, reach_factor=2.0,
                  approach_factor=0.0, initial_flow=False, apron_length=0.1, coef_c=10.0,
                  prototype_scale=12.0) -> list[dict]:

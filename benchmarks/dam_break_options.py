@@ -32,6 +32,8 @@ VARIANTS = ["default", "kernel_correction=kernel", "kernel_correction=gradient",
             "density_filter=shepard", "density_filter=mls", "density_filter=riemann",
             "density_filter=delta", "density_filter=delta_fourtakas",
             "kernel_correction=kernel,density_filter=riemann",
+            "kernel_correction=gradient,density_filter=riemann",
+            "kernel_correction=gradient,density_filter=delta_fourtakas",
             "density_filter=riemann,riemann_limiter=true",
             "kernel_correction=kernel,density_filter=riemann,riemann_limiter=true",
             "boundary=dynamic", "boundary=mdbc,density_filter=delta_fourtakas"]

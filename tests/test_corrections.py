@@ -22,7 +22,7 @@ from sphillway.equations import (
 )
 from sphillway.geometry import Layout
 from sphillway.neighbours import build_cell_list, cell_size
-from sphillway.scheme import GRADIENT_SINGULAR_TOL
+from sphillway.constants import GRADIENT_FALLBACK_SIGMA
 
 DX = 0.01
 H = 1.3 * DX
@@ -81,10 +81,14 @@ def test_mls_reproduces_a_linear_density_field_at_interior_particles():
 
 @pytest.mark.parametrize("where", ["free_surface", "corner"])
 def test_gradient_correction_exact_for_linear_fields_on_truncated_supports(where):
+    """Exact wherever the fallback leaves L_a = M_a⁻¹ in place: at the free surface
+    (σ_min(M) ≈ 0.45-0.54 here) with the default fallback 0.3, at this corner (σ_min 0.21)
+    with the fallback at 0.1; the default gives the corner up (tested below)."""
     x, z = block(jitter=0.15, seed=3)
     f = 2.5 * x - 1.25 * z + 0.3
     vol = np.full(x.size, DX * DX)
-    gx, gz = sph_gradient(x, z, f, vol, H, corrected=True)
+    tol = 0.1 if where == "corner" else None
+    gx, gz = sph_gradient(x, z, f, vol, H, corrected=True, tol=tol)
     top = z > z.max() - 0.5 * DX - 0.15 * DX
     if where == "free_surface":
         sel = top & (x > x.min() + 3 * H) & (x < x.max() - 3 * H)
@@ -98,6 +102,23 @@ def test_gradient_correction_exact_for_linear_fields_on_truncated_supports(where
     assert np.abs(uz[sel] + 1.25).max() > 0.1
 
 
+def test_gradient_correction_default_fallback_gives_up_a_corner_not_the_surface():
+    """With the default fallback (σ_min(M) <= 0.3, chosen for the dam-break front tip, a
+    corner of the water) the corner of a jittered block, σ_min 0.21, uses the plain gradient
+    exactly, while the free surface stays corrected."""
+    assert GRADIENT_FALLBACK_SIGMA == 0.3
+    x, z = block(jitter=0.15, seed=3)
+    f = 2.5 * x - 1.25 * z + 0.3
+    vol = np.full(x.size, DX * DX)
+    gx, gz = sph_gradient(x, z, f, vol, H, corrected=True)
+    ux, uz = sph_gradient(x, z, f, vol, H, corrected=False)
+    corner = np.argmin((x - x.min()) ** 2 + (z - z.min()) ** 2)  # the corner particle itself
+    assert (gx[corner], gz[corner]) == (ux[corner], uz[corner])
+    assert abs(uz[corner] + 1.25) > 0.1  # and the plain gradient is far off there
+    surface = (z > z.max() - 0.65 * DX) & (x > x.min() + 3 * H) & (x < x.max() - 3 * H)
+    assert np.abs(gz[surface] + 1.25).max() < 1e-10
+
+
 def test_force_loop_gradient_correction_matrix_makes_linear_gradients_exact():
     """The matrix the fused loop accumulates (and the simulation inverts) is the one that
     makes the corrected gradient exact: L_a M_a = I at every particle."""
@@ -108,7 +129,8 @@ def test_force_loop_gradient_correction_matrix_makes_linear_gradients_exact():
     l_ = np.stack([[pa.c_xx, pa.c_xz], [pa.c_zx, pa.c_zz]])
     prod = np.einsum("ijn,jkn->ikn", l_, m)
     det = f["m_xx"] * f["m_zz"] - f["m_xz"] * f["m_zx"]
-    ok = np.abs(det) > GRADIENT_SINGULAR_TOL
+    sigma_min = np.linalg.svd(np.moveaxis(m, -1, 0), compute_uv=False).min(axis=1)
+    ok = sigma_min > GRADIENT_FALLBACK_SIGMA
     assert ok.mean() > 0.95
     assert np.abs(prod - np.eye(2)[:, :, None])[:, :, ok].max() < 1e-10
     # near-singular moments fall back to the plain gradient

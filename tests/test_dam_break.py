@@ -61,6 +61,15 @@ def test_dam_break_front_within_10_percent(front_history):
     assert max(abs(e) for e in _errors(hist)) < 0.10
 
 
+def test_dam_break_front_within_10_percent_with_gradient_correction_and_riemann():
+    """Kernel gradient correction + Riemann solver (measured: -3.8 ... +3.9 %).  It needs the
+    fallback on the smallest singular value of M (physics.gradient_fallback, default 0.3):
+    with 0.2 the front tip, a corner of the water, blows up at 0.15 s (docs/numerics.md)."""
+    hist, sim = front({"kernel_correction": "gradient", "density_filter": "riemann"})
+    assert sim.leak_count() == 0
+    assert max(abs(e) for e in _errors(hist)) < 0.10
+
+
 def test_dam_break_front_within_10_percent_with_the_study_scheme(study_scheme_front):
     """Kernel correction + Riemann solver (measured: -2 ... +5 %)."""
     hist, sim = study_scheme_front

@@ -21,6 +21,8 @@ except ModuleNotFoundError:  # pragma: no cover
     import tomli as tomllib
 import tomli_w
 
+from .constants import GRADIENT_FALLBACK_SIGMA
+
 __all__ = ["Case", "CaseError", "Key", "load_case", "SCHEMA", "check_section"]
 
 
@@ -140,6 +142,11 @@ SCHEMA: dict[str, dict[str, Key]] = {
                                   doc="Monaghan (2000) artificial stress against particle "
                                       "clumping under negative pressure (as DualSPHysics with "
                                       "the cubic spline)"),
+        "gradient_fallback": Key(GRADIENT_FALLBACK_SIGMA, float, lo=0.0, hi=1.0, hi_open=True,
+                                 doc="with kernel_correction = gradient: the plain gradient is "
+                                     "used where the smallest singular value of M_a is at or "
+                                     "below this (1 in the bulk, ~0.5 at a free surface, ~0.2 "
+                                     "in a corner)"),
         "filter_interval": Key(30, int, lo=1, doc="steps between Shepard / MLS filter passes"),
         "wall_rows": Key(2, int, lo=1, hi=4,
                          doc="rows of dynamic wall particles (dx/2 apart, staggered)"),

@@ -26,6 +26,7 @@ from functools import lru_cache
 import numpy as np
 from numba import njit, prange
 
+from .constants import GRADIENT_FALLBACK_SIGMA
 from .equations import invert_2x2
 from .kernels import kernel_id, kernel_w, kernel_wf
 from .neighbours import neighbour_cell_rows
@@ -61,7 +62,8 @@ def kernel_correction_factors(shepard_sum, inv_sum):
 @njit(cache=True, parallel=True)
 def gradient_correction_factors(m_xx, m_xz, m_zx, m_zz, l_xx, l_xz, l_zx, l_zz, tol):
     """``L_a = M_a⁻¹`` with ``M_a = Σ_b V_b ∇_a W_ab ⊗ (r_b - r_a)``; ``L_a = I`` (plain
-    ``∇W``) where ``|det M_a| <= tol`` (near singular: isolated or splash particles)."""
+    ``∇W``) where the smallest singular value ``σ_min(M_a) <= tol`` (near singular: corners,
+    isolated or splash particles; :func:`sphillway.equations.invert_2x2`)."""
     for a in prange(m_xx.shape[0]):
         l_xx[a], l_xz[a], l_zx[a], l_zz[a] = invert_2x2(m_xx[a], m_xz[a], m_zx[a], m_zz[a],
                                                         tol)
@@ -214,13 +216,12 @@ def sph_gradient(x, z, f, vol, h, kernel="cubic_spline", corrected=True, tol=Non
     volumes ``m/ρ`` (m² per m of span).  Returns ``(df/dx, df/dz)``.
     """
     from .neighbours import build_cell_list, cell_size
-    from .scheme import GRADIENT_SINGULAR_TOL
 
     x, z, f, vol = (np.ascontiguousarray(a, dtype=np.float64) for a in (x, z, f, vol))
     cl = build_cell_list(x, z, cell_size(h))
     gfx = np.empty_like(x)
     gfz = np.empty_like(x)
     _make_gradient(kernel)(x, z, f, vol, cl.order, cl.cell_start, cl.cell_of, cl.ncx, cl.ncz,
-                           h, corrected, GRADIENT_SINGULAR_TOL if tol is None else tol,
+                           h, corrected, GRADIENT_FALLBACK_SIGMA if tol is None else tol,
                            gfx, gfz)
     return gfx, gfz

@@ -265,12 +265,19 @@ def hydrostatic_density_difference(rho0, gravity, c0, dz):
 
 
 @njit(inline="always", cache=True)
-def invert_2x2(m_xx, m_xz, m_zx, m_zz, tol):
-    """Inverse of ``[[m_xx, m_xz], [m_zx, m_zz]]``; the identity when ``|det| <= tol``
-    (the near-singular fallback of kernel gradient correction).  Returns
-    ``(l_xx, l_xz, l_zx, l_zz)``."""
+def invert_2x2(m_xx, m_xz, m_zx, m_zz, sigma_tol):
+    """Inverse of ``M = [[m_xx, m_xz], [m_zx, m_zz]]``; the identity when the smallest
+    singular value ``σ_min(M) <= sigma_tol`` (the near-singular fallback of kernel gradient
+    correction).  Returns ``(l_xx, l_xz, l_zx, l_zz)``.
+
+    ``σ_min² = det² / σ_max²`` with ``σ_max² = (F + sqrt(F² - 4 det²))/2``, ``F = Σ m_ij²``
+    (the two singular values satisfy ``σ_1² + σ_2² = F``, ``σ_1 σ_2 = |det|``).  Why not
+    ``|det M|``: a small singular value beside a large one passes a determinant test while
+    ``M⁻¹`` amplifies one direction by ``1/σ_min``."""
     det = m_xx * m_zz - m_xz * m_zx
-    if abs(det) <= tol:
+    frob = m_xx * m_xx + m_xz * m_xz + m_zx * m_zx + m_zz * m_zz
+    smax2 = 0.5 * (frob + math.sqrt(max(frob * frob - 4.0 * det * det, 0.0)))
+    if smax2 <= 0.0 or det * det <= sigma_tol * sigma_tol * smax2:
         return 1.0, 0.0, 0.0, 1.0
     inv = 1.0 / det
     return m_zz * inv, -m_xz * inv, -m_zx * inv, m_xx * inv

@@ -50,7 +50,7 @@ from .equations import (
 from .kernels import kernel_id, kernel_w, kernel_wf
 from .neighbours import CELL_REACH, neighbour_cell_rows
 
-__all__ = ["VISCOSITY_MODELS", "DENSITY_TERMS", "KERNEL_CORRECTIONS", "GRADIENT_SINGULAR_TOL",
+__all__ = ["VISCOSITY_MODELS", "DENSITY_TERMS", "KERNEL_CORRECTIONS",
            "make_interaction", "make_pair_interaction", "time_step"]
 
 #: viscosity option → (laminar term, SPS term, artificial viscosity)
@@ -70,11 +70,6 @@ RIEMANN_LIMITER_ETA = 3.0
 
 KERNEL_CORRECTIONS = ("none", "kernel", "gradient")
 
-#: ``|det M_a|`` at or below which gradient correction falls back to ``∇W``.  ``M_a`` is
-#: dimensionless: 1 in the bulk, about 1/4 at a flat free surface and 1/16 in a corner; a
-#: splash particle with one or two neighbours has ``det M_a`` near 0 and an inverse that
-#: would blow its forces up.
-GRADIENT_SINGULAR_TOL = 0.01
 
 _FLUID = 0
 _WALL = 1

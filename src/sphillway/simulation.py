@@ -37,7 +37,7 @@ from .io import OutputWriter
 from .neighbours import build_cell_list, cell_size, occupied_neighbourhood
 from .open_boundaries import OpenBoundaries
 from .particles import FLUID, WALL, ParticleArrays
-from .scheme import GRADIENT_SINGULAR_TOL, make_interaction, make_pair_interaction, time_step
+from .scheme import make_interaction, make_pair_interaction, time_step
 
 __all__ = ["Simulation", "SimulationError", "Constants"]
 
@@ -254,7 +254,7 @@ class Simulation:
         elif self._kernel_correction == "gradient":
             gradient_correction_factors(f["m_xx"], f["m_xz"], f["m_zx"], f["m_zz"],
                                         pa.c_xx, pa.c_xz, pa.c_zx, pa.c_zz,
-                                        GRADIENT_SINGULAR_TOL)
+                                        self.case.physics["gradient_fallback"])
 
     def apply_density_filter(self):
         """Shepard or MLS filter (``physics.density_filter``): replace the density of every

@@ -2,7 +2,8 @@
 
 Wall particles carry no pressure; the pressure at a wall point ``r_w`` with unit normal ``n``
 (into the fluid) is the mean pressure of the fluid particles in the box
-``|(r - r_w)·t| ≤ D/2``, ``0 ≤ (r - r_w)·n ≤ 5h`` (``D`` gauge diameter, ``t ⊥ n``).
+``|(r - r_w)·t| ≤ D/2``, ``0 ≤ (r - r_w)·n ≤ 5h`` (``D`` gauge diameter, ``t ⊥ n``; the
+height ``5h`` is SPEC's, ``box_height`` changes it).
 The box mean is the pressure about ``2.5h`` from the wall; ``method="wall"`` instead fits
 ``p = p_w + (∂p/∂n) (r - r_w)·n`` to the same particles and returns ``p_w`` (exact for
 hydrostatic pressure on a wall of any orientation).  Averaged over frames, a gauge whose box
@@ -22,11 +23,14 @@ from .interpolation import nanmean
 __all__ = [
     "oger_pressure", "wall_pressure", "step_faces", "step_face_pressures",
     "minimum_cavitation_index", "cavitation_limit_discharge", "WALL_PRESSURE_METHODS",
-    "GAUGE_MIN_WET",
+    "GAUGE_MIN_WET", "GAUGE_BOX_HEIGHT",
 ]
 
 WALL_PRESSURE_METHODS = ("mean", "wall")
-_BOX_HEIGHT = 5.0  # in h
+#: height of the Oger gauge box, in smoothing lengths h (SPEC §3).  At dx = 0.01 m (h = 1.3 cm)
+#: that is 6.5 cm, taller than a 5 cm riser: near a step edge the box mixes the separation
+#: zone with the main stream (docs/study.md, "Eighth session").
+GAUGE_BOX_HEIGHT = 5.0
 #: least fraction of the frames in which a gauge box must hold fluid for a reading.  Why: on
 #: the first riser of a group-2 spillway (dx = 0.01 m) one particle in one frame of 41 gave
 #: -7.2 kPa, and with it a prototype cavitation index of 0.30 where the wetted faces read > 0.8
@@ -41,19 +45,23 @@ def _unit(v, name):
     return v / n
 
 
-def oger_pressure(x, z, p, point, normal, gauge_diameter, h, method="mean"):
+def oger_pressure(x, z, p, point, normal, gauge_diameter, h, method="mean",
+                  box_height=GAUGE_BOX_HEIGHT):
     """Pressure (Pa) at wall ``point`` (m) with ``normal`` into the fluid from fluid
     particles at ``x, z`` (m) with pressures ``p`` (Pa); ``gauge_diameter`` box width (m),
-    ``h`` smoothing length (m; box height ``5h``).  NaN if the box holds no particle."""
+    ``h`` smoothing length (m), ``box_height`` box height in ``h`` (default 5).  NaN if the
+    box holds no particle."""
     if method not in WALL_PRESSURE_METHODS:
         raise ValueError(f"method = {method!r}; allowed: {', '.join(WALL_PRESSURE_METHODS)}")
     if not (gauge_diameter > 0 and h > 0):
         raise ValueError(f"gauge_diameter and h must be > 0, got {gauge_diameter!r}, {h!r}")
+    if not box_height > 0:
+        raise ValueError(f"box_height must be > 0 (in h), got {box_height!r}")
     n = _unit(normal, "normal")
     dx, dz = np.asarray(x) - point[0], np.asarray(z) - point[1]
     along = dx * n[1] - dz * n[0]
     off = dx * n[0] + dz * n[1]
-    sel = (np.abs(along) <= 0.5 * gauge_diameter) & (off >= 0.0) & (off <= _BOX_HEIGHT * h)
+    sel = (np.abs(along) <= 0.5 * gauge_diameter) & (off >= 0.0) & (off <= box_height * h)
     if not sel.any():
         return math.nan
     ps = np.asarray(p)[sel]
@@ -62,14 +70,16 @@ def oger_pressure(x, z, p, point, normal, gauge_diameter, h, method="mean"):
     return float(np.polyfit(off[sel], ps, 1)[1])
 
 
-def wall_pressure(frames, point, normal, gauge_diameter, h, method="mean"):
+def wall_pressure(frames, point, normal, gauge_diameter, h, method="mean",
+                  box_height=GAUGE_BOX_HEIGHT):
     """:func:`oger_pressure` of the fluid particles of each frame, averaged over the frames
     whose box holds fluid; NaN (a dry gauge) if those are fewer than :data:`GAUGE_MIN_WET`
     of ``frames``."""
     vals = []
     for f in frames:
         fl = f.fluid()
-        vals.append(oger_pressure(fl.x, fl.z, fl.p, point, normal, gauge_diameter, h, method))
+        vals.append(oger_pressure(fl.x, fl.z, fl.p, point, normal, gauge_diameter, h, method,
+                                  box_height))
     vals = np.asarray(vals, dtype=float)
     if not np.isfinite(vals).sum() >= GAUGE_MIN_WET * max(len(vals), 1):
         return math.nan
@@ -96,7 +106,8 @@ def step_faces(geometry):
     return faces
 
 
-def step_face_pressures(frames, geometry, step, gauge_diameter, h, n_points=9, method="mean"):
+def step_face_pressures(frames, geometry, step, gauge_diameter, h, n_points=9, method="mean",
+                        box_height=GAUGE_BOX_HEIGHT):
     """Pressure profiles on the tread and riser of step ``step`` (0-based).
 
     Gauges at fractions ``(i + ½)/n_points`` of each face.  Returns a dict with
@@ -112,7 +123,8 @@ def step_face_pressures(frames, geometry, step, gauge_diameter, h, n_points=9, m
     for face, coord, norm_name in (("tread", 0, "y_s_l_s"), ("riser", 1, "z_s_h_s")):
         start, end, normal = faces[step][face]
         pts = start + frac[:, None] * (end - start)
-        p = [wall_pressure(frames, pt, normal, gauge_diameter, h, method) for pt in pts]
+        p = [wall_pressure(frames, pt, normal, gauge_diameter, h, method, box_height)
+             for pt in pts]
         dist = pts[:, coord] - start[coord]
         key = "y_s" if face == "tread" else "z_s"
         out[face] = {key: dist.tolist(), norm_name: (dist / (end[coord] - start[coord])).tolist(),

@@ -25,7 +25,8 @@ import numpy as np
 from .. import hydraulics as hy
 from .frames import read_output
 from .interpolation import Sampler
-from .pressure import minimum_cavitation_index, step_face_pressures, step_faces, wall_pressure
+from .pressure import (GAUGE_BOX_HEIGHT, minimum_cavitation_index, step_face_pressures, step_faces,
+                       wall_pressure)
 from .profiles import step_edge_analysis
 from .sections import (Section, crest_free_surface, critical_section, sample_section,
                        upstream_head)
@@ -91,7 +92,7 @@ def _particles_axes(ax, out, last):
 
 # --- the three analyses ---------------------------------------------------------------------
 
-def _weir(out, sampler, gauge, n_crest=21):
+def _weir(out, sampler, gauge, gauge_height, n_crest=21):
     geo, frames, dx = out.geometry, out.frames, out.dx
     res = {"critical_section": critical_section(frames, geo, sampler, dx),
            "upstream_head": upstream_head(frames, geo, sampler, dx),
@@ -99,13 +100,14 @@ def _weir(out, sampler, gauge, n_crest=21):
     xs = np.linspace(geo.crest_x_upstream, geo.crest_x_downstream, n_crest)
     res["crest_pressure"] = {
         "x": xs.tolist(),
-        "p": [wall_pressure(frames, (x, geo.crest_z), (0.0, 1.0), gauge, out.h) for x in xs]}
+        "p": [wall_pressure(frames, (x, geo.crest_z), (0.0, 1.0), gauge, out.h,
+                           box_height=gauge_height) for x in xs]}
     return res
 
 
-def _spillway(out, sampler, gauge, scale):
+def _spillway(out, sampler, gauge, gauge_height, scale):
     geo, g = out.geometry, hy.G
-    res = _weir(out, sampler, gauge)
+    res = _weir(out, sampler, gauge, gauge_height)
     q, h_c = res["critical_section"]["q"], res["critical_section"]["h_c"]
     steps, profiles = step_edge_analysis(out.frames, geo, sampler, out.dx,
                                          res["upstream_head"]["H_o"])
@@ -136,7 +138,8 @@ def _spillway(out, sampler, gauge, scale):
     res["inception_point"] = {"L_i": steps["L_i"], "d_i": steps["d_i"],
                               "L_i_empirical": emp_L, "d_i_empirical": emp_d}
     res["energy_loss"] = {"A": steps["A"], "r": steps["A_r"], "A_published": hy.ENERGY_LOSS_A}
-    gauge_p = [step_face_pressures(out.frames, geo, k, gauge, out.h) for k in range(len(geo.step_edges))]
+    gauge_p = [step_face_pressures(out.frames, geo, k, gauge, out.h, box_height=gauge_height)
+               for k in range(len(geo.step_edges))]
     for sp in gauge_p:
         for face in ("tread", "riser"):
             sp[face]["P_rho_g_hc"] = [p / (out.rho0 * g * h_c) if h_c > 0 else math.nan
@@ -303,13 +306,14 @@ def _plot_tank(out, res, d):
 # --- entry points -------------------------------------------------------------------------
 
 def analyze_file(path, frames=None, out_dir=None, *, prototype_scale=12.0,
-                 gauge_diameter=None, method="shepard", figures=True):
+                 gauge_diameter=None, gauge_height=None, method="shepard", figures=True):
     """Analyse the output file ``path`` and write ``analysis.json``, CSVs and figures.
 
     ``frames``: frame indices to time-average (list, int, ``slice``; default: the last 5);
     ``out_dir``: output folder (default ``<path stem>_analysis`` next to the file);
     ``prototype_scale``: Froude length ratio ``λ`` for the cavitation index;
     ``gauge_diameter``: width (m) of the Oger pressure box (default ``2 dx``);
+    ``gauge_height``: its height in smoothing lengths ``h`` (default 5, SPEC §3);
     ``method``: interpolation, ``"shepard"`` or ``"mls"``.  Returns the ``analysis.json``
     content as a dict (NaN as ``None``), with the folder under ``"out_dir"`` and the written
     files under ``"outputs"``.
@@ -320,11 +324,16 @@ def analyze_file(path, frames=None, out_dir=None, *, prototype_scale=12.0,
     d.mkdir(parents=True, exist_ok=True)
     sampler = Sampler(out.h, out.mass, out.rho0, out.kernel, method)
     gauge = 2.0 * out.dx if gauge_diameter is None else float(gauge_diameter)
+    gauge_height = GAUGE_BOX_HEIGHT if gauge_height is None else float(gauge_height)
+    if not (gauge > 0 and gauge_height > 0):
+        raise ValueError(f"gauge_diameter (m) and gauge_height (in h) must be > 0, got "
+                         f"{gauge!r}, {gauge_height!r}")
     kind = out.geometry.kind if out.geometry is not None else "tank"
     res = {"file": str(path), "sphillway_version": out.version, "case_kind": out.case_kind,
            "analysis_kind": kind, "frames": out.frame_indices,
            "times": [f.time for f in out.frames], "dx": out.dx, "h": out.h, "rho0": out.rho0,
-           "kernel": out.kernel, "interpolation": method, "gauge_diameter": gauge}
+           "kernel": out.kernel, "interpolation": method, "gauge_diameter": gauge,
+           "gauge_height_h": gauge_height}
     files = []
     if kind == "tank":
         res.update(_tank(out, sampler))
@@ -334,10 +343,10 @@ def analyze_file(path, frames=None, out_dir=None, *, prototype_scale=12.0,
             files += _plot_tank(out, res, d)
     else:
         if kind == "weir":
-            res.update(_weir(out, sampler, gauge))
+            res.update(_weir(out, sampler, gauge, gauge_height))
             profiles = []
         else:
-            part, profiles = _spillway(out, sampler, gauge, prototype_scale)
+            part, profiles = _spillway(out, sampler, gauge, gauge_height, prototype_scale)
             res.update(part)
         cf, cp = res["crest_free_surface"], res["crest_pressure"]
         files.append(_write_csv(d / "crest.csv", {"x": cf["x"], "z_colour": cf["z_colour"],
@@ -397,6 +406,8 @@ def add_analyze_arguments(parser):
                         help="prototype length ratio λ for the cavitation index (default 12)")
     parser.add_argument("--gauge-diameter", type=float, default=None,
                         help="Oger pressure box width in m (default 2 dx)")
+    parser.add_argument("--gauge-height", type=float, default=None,
+                        help="Oger pressure box height in smoothing lengths h (default 5)")
     parser.add_argument("--interpolation", choices=("shepard", "mls"), default="shepard")
     return parser
 
@@ -404,6 +415,7 @@ def add_analyze_arguments(parser):
 def run_analyze(args):
     """Run :func:`analyze_file` from parsed arguments; print the output folder; return 0."""
     res = analyze_file(args.output, args.frames, args.out, prototype_scale=args.scale,
-                       gauge_diameter=args.gauge_diameter, method=args.interpolation)
+                       gauge_diameter=args.gauge_diameter, gauge_height=args.gauge_height,
+                       method=args.interpolation)
     print(res["out_dir"])
     return 0

@@ -33,6 +33,18 @@ def test_oger_box_mean_on_floor(hydrostatic):
     assert oger_pressure(x2, z2, p2, (0.2, 0.0), (0.0, 1.0), 2 * DX, H) == mean
 
 
+def test_oger_box_height_option(hydrostatic):
+    """A box 2h high reads the hydrostatic pressure at its mid-height h within 1 %, and a
+    particle between 2h and 5h above the floor is outside it."""
+    x, z, p = hydrostatic
+    low = oger_pressure(x, z, p, (0.2, 0.0), (0.0, 1.0), 2 * DX, H, box_height=2.0)
+    assert low == pytest.approx(RG * (D - H), rel=0.01)
+    x2, z2, p2 = np.append(x, 0.2), np.append(z, 3.0 * H), np.append(p, 1e9)
+    assert oger_pressure(x2, z2, p2, (0.2, 0.0), (0.0, 1.0), 2 * DX, H, box_height=2.0) == low
+    with pytest.raises(ValueError, match="box_height"):
+        oger_pressure(x, z, p, (0.2, 0.0), (0.0, 1.0), 2 * DX, H, box_height=0.0)
+
+
 def test_oger_box_on_vertical_wall(hydrostatic):
     """Side-wall gauge at (0, 0.2) facing +x: p = ρ g (D - 0.2) within 1 %."""
     x, z, p = hydrostatic

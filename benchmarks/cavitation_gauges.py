@@ -14,6 +14,12 @@ a flow feature from one that is noise picked out of several hundred gauges.
 
     python benchmarks/cavitation_gauges.py RUN_DIR --heights 5 3 2 \\
         --out benchmarks/results/cavitation_gauges
+    python benchmarks/cavitation_gauges.py RUN_DIR --heights 5 --last-frames 5 \\
+        --out benchmarks/results/cavitation_gauges_5frames
+
+With ``--last-frames N`` only the last N frames of each analysis window are averaged (the
+study averaged 3-5 saved frames): fewer frames leave more noise in each gauge, and the
+minimum over several hundred gauges picks it out.
 
 Writes OUT_tasks.csv (one row per task and height), OUT_table.csv (the cavitation table per
 height) and OUT.json (both, with the command).
@@ -42,10 +48,12 @@ def _gauge_series(frames, point, normal, diameter, h, height):
     return vals[np.isfinite(vals)]
 
 
-def regauge(res: dict, heights) -> list[dict]:
-    """σ_min (prototype) of one task JSON for each box height in ``heights`` (in h)."""
+def regauge(res: dict, heights, last_frames=None) -> list[dict]:
+    """σ_min (prototype) of one task JSON for each box height in ``heights`` (in h), over the
+    analysis's frames or only the last ``last_frames`` of them."""
     a = res["analysis"]
-    out = fr.read_output(a["file"], a["frames"])
+    frames = a["frames"] if last_frames is None else a["frames"][-last_frames:]
+    out = fr.read_output(a["file"], frames)
     geo, h = out.geometry, out.h
     diameter = float(a["gauge_diameter"])
     scale = float(a["cavitation"]["prototype_scale"])
@@ -71,6 +79,7 @@ def regauge(res: dict, heights) -> list[dict]:
         v = float(v_mean[k])
         rows.append({"task": res["task"], "case_id": res["parameters"]["case_id"],
                      "q": float(a["critical_section"]["q"]), "gauge_height_h": height,
+                     "frames": len(frames),
                      "sigma_min_prototype": s, "step": k, "face": face, "position": frac,
                      "p_min_Pa": p_min, "p_min_se_Pa": se, "V_mean": v,
                      # σ moves by 2 Δp / (ρ V²) per Δp of model gauge pressure
@@ -90,6 +99,9 @@ def main(argv=None):
     ap.add_argument("run_dir", help="sweep output folder (task JSONs and HDF5 files)")
     ap.add_argument("--heights", type=float, nargs="+", default=[5.0, 3.0, 2.0],
                     help="box heights in smoothing lengths h (default 5 3 2)")
+    ap.add_argument("--last-frames", type=int, default=None,
+                    help="average only the last N frames of each analysis window (the study "
+                         "averaged 3-5 frames; default: the whole window)")
     ap.add_argument("--out", default="benchmarks/results/cavitation_gauges")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
@@ -97,7 +109,7 @@ def main(argv=None):
     task_rows = []
     for name in sorted(records):
         res = json.loads((Path(args.run_dir) / f"{name}.json").read_text())
-        rows = regauge(res, args.heights)
+        rows = regauge(res, args.heights, args.last_frames)
         for r in rows:
             print(f"{name}  box {r['gauge_height_h']:g}h  sigma_min {r['sigma_min_prototype']:.3f}"
                   f" +- {r['sigma_se']:.3f}  step {r['step']} {r['face']} at {r['position']:.2f}"

@@ -145,7 +145,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "gradient_fallback": Key(GRADIENT_FALLBACK_SIGMA, float, lo=0.0, hi=1.0, hi_open=True,
                                  doc="with kernel_correction = gradient: the plain gradient is "
                                      "used where the smallest singular value of M_a is at or "
-                                     "below this (1 in the bulk, ~0.5 at a free surface, ~0.2 "
+                                     "below this (1 in the bulk, ~0.5 at a free surface, 0.2-0.3 "
                                      "in a corner)"),
         "filter_interval": Key(30, int, lo=1, doc="steps between Shepard / MLS filter passes"),
         "wall_rows": Key(2, int, lo=1, hi=4,

@@ -16,8 +16,8 @@ SPS_CI = 0.0066
 P_ATM = 101325.0
 #: Default of ``physics.gradient_fallback``: the smallest singular value of ``M_a`` at or below
 #: which gradient correction falls back to ``∇W``.  ``σ_min(M_a)`` is 1 in the bulk, about ½
-#: at a flat free surface, about 0.2 in the corner of a regular block and near 0 for a splash
-#: particle.  Why 0.3: the Koshizuka & Oka dam break's front tip on the floor is such a corner,
+#: at a flat free surface, 0.27 at the corner of a regular block (0.21 jittered) and near 0 for
+#: a splash particle.  Why 0.3: the Koshizuka & Oka dam break's front tip on the floor is such a corner,
 #: and with the fallback at 0.2 (or on ``|det M_a| <= 0.01``, the earlier test) ``L_a``
 #: amplifies one direction there 3-5 times and the run fails; at 0.3 gradient correction +
 #: Riemann solver runs it within 4 % (docs/numerics.md).  The price: corners of the water use

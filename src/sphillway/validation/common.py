@@ -41,6 +41,15 @@ SCHEMES: dict[str, dict] = {
     "kernel_correction+riemann_limited": {"physics": {"kernel_correction": "kernel",
                                                       "density_filter": "riemann",
                                                       "riemann_limiter": True}},
+    # gradient correction beside a density term: with the fallback on the smallest singular
+    # value of M (eighth session) it runs the dam break with the Riemann solver
+    "kernel_gradient_correction+riemann": {"physics": {"kernel_correction": "gradient",
+                                                       "density_filter": "riemann"}},
+    "kernel_gradient_correction+riemann_limited": {"physics": {"kernel_correction": "gradient",
+                                                               "density_filter": "riemann",
+                                                               "riemann_limiter": True}},
+    "kernel_gradient_correction+delta_fourtakas": {"physics": {"kernel_correction": "gradient",
+                                                               "density_filter": "delta_fourtakas"}},
     "delta": {"physics": {"density_filter": "delta"}},
     "delta_fourtakas": {"physics": {"density_filter": "delta_fourtakas"}},
     # the validation scheme without XSPH: the setting that lets the thesis sweep tasks

@@ -118,6 +118,19 @@ def test_fit_leaves_out_a_regressor_that_does_not_vary():
     assert math.isnan(f["a"]) and "2 usable points" in f["reason"]
 
 
+def test_fit_leaves_out_a_regressor_collinear_with_an_earlier_one():
+    """Group 2's inclined steps are tilted at the chute slope, so sin ϑ = sin θ on every run:
+    the second is dropped, and y = 2 F^0.5 s^-1 is recovered exactly from F and s."""
+    F = np.array([1.0, 2.0, 4.0, 8.0, 3.0, 5.0])
+    s_ = np.array([0.45, 0.45, 0.32, 0.32, 0.45, 0.32])
+    y = 2.0 * F ** 0.5 / s_
+    f = study.fit_power_law(y, {"F": F, "s": s_, "s_incl": s_.copy()})
+    assert f["dropped"] == ["s_incl"]
+    assert f["a"] == pytest.approx(2.0, rel=1e-10)
+    assert f["exponents"]["F"] == pytest.approx(0.5, abs=1e-10)
+    assert f["exponents"]["s"] == pytest.approx(-1.0, abs=1e-10)
+
+
 def _group2(case, shape, incl, h_s, slope, q, sigma):
     th = math.atan(1 / slope)
     return [{"task": f"{case}-{k}", "case_id": case, "group": 2, "step_shape": shape,

@@ -126,8 +126,10 @@ def fit_power_law(y, regressors: dict, reference: dict | None = None) -> dict:
     """Least-squares fit of ``y = a Π x_k^b_k`` in log space over the finite, positive points.
 
     ``regressors``: name -> array.  A regressor with no spread among the points (relative
-    range below 1e-6) is left out and listed under ``dropped``; so are the last ones if the
-    points are too few (``n`` must exceed the number of regressors + 1).  Returns ``a``,
+    range below 1e-6), or whose logarithm is a linear combination of the earlier ones' (e.g.
+    ``sin ϑ = sin θ`` when every inclined step is tilted at the chute slope, as in group 2),
+    is left out and listed under ``dropped``; so are the last ones if the points are too few
+    (``n`` must exceed the number of regressors + 1).  Returns ``a``,
     ``a_se`` (``a`` times the standard error of ``ln a``), ``log_a_se``, ``exponents`` and
     ``exponents_se`` (name -> value), ``n``, ``r2``, ``rms_log`` (RMS of the log residuals),
     ``dropped`` and ``reference`` (the given reference coefficients, e.g. the study's);
@@ -144,7 +146,13 @@ def fit_power_law(y, regressors: dict, reference: dict | None = None) -> dict:
     used = []
     for k in names:
         v = X[k][ok]
-        if v.size and (v.max() - v.min()) > 1e-6 * abs(v.max()):
+        if not (v.size and (v.max() - v.min()) > 1e-6 * abs(v.max())):
+            out["dropped"].append(k)
+            continue
+        design = np.column_stack([np.ones(v.size)] + [np.log(X[j][ok]) for j in used + [k]])
+        design -= design.mean(axis=0) * (np.arange(design.shape[1]) > 0)  # centred columns
+        sv = np.linalg.svd(design, compute_uv=False)
+        if sv[-1] > 1e-9 * sv[0]:
             used.append(k)
         else:
             out["dropped"].append(k)

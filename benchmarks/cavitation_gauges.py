@@ -42,12 +42,6 @@ from sphillway.analysis import frames as fr
 from sphillway.analysis import pressure as pr
 
 
-def _gauge_series(frames, point, normal, diameter, h, height):
-    vals = np.array([pr.oger_pressure(f.fluid().x, f.fluid().z, f.fluid().p, point, normal,
-                                      diameter, h, "mean", height) for f in frames], float)
-    return vals[np.isfinite(vals)]
-
-
 def regauge(res: dict, heights, last_frames=None) -> list[dict]:
     """σ_min (prototype) of one task JSON for each box height in ``heights`` (in h), over the
     analysis's frames or only the last ``last_frames`` of them."""
@@ -74,7 +68,8 @@ def regauge(res: dict, heights, last_frames=None) -> list[dict]:
         # the gauge that sets σ_min, once more frame by frame, for its scatter
         start, end, normal = faces[k][face]
         point = start + frac * (end - start)
-        series = _gauge_series(out.frames, point, normal, diameter, h, height)
+        series = pr.gauge_series(out.frames, point, normal, diameter, h, box_height=height)
+        series = series[np.isfinite(series)]
         se = float(series.std(ddof=1) / math.sqrt(series.size)) if series.size > 1 else math.nan
         v = float(v_mean[k])
         rows.append({"task": res["task"], "case_id": res["parameters"]["case_id"],

@@ -21,7 +21,7 @@ from .. import hydraulics as hy
 from .interpolation import nanmean
 
 __all__ = [
-    "oger_pressure", "wall_pressure", "step_faces", "step_face_pressures",
+    "oger_pressure", "gauge_series", "wall_pressure", "step_faces", "step_face_pressures",
     "minimum_cavitation_index", "cavitation_limit_discharge", "WALL_PRESSURE_METHODS",
     "GAUGE_MIN_WET", "GAUGE_BOX_HEIGHT",
 ]
@@ -70,17 +70,23 @@ def oger_pressure(x, z, p, point, normal, gauge_diameter, h, method="mean",
     return float(np.polyfit(off[sel], ps, 1)[1])
 
 
-def wall_pressure(frames, point, normal, gauge_diameter, h, method="mean",
-                  box_height=GAUGE_BOX_HEIGHT):
-    """:func:`oger_pressure` of the fluid particles of each frame, averaged over the frames
-    whose box holds fluid; NaN (a dry gauge) if those are fewer than :data:`GAUGE_MIN_WET`
-    of ``frames``."""
+def gauge_series(frames, point, normal, gauge_diameter, h, method="mean",
+                 box_height=GAUGE_BOX_HEIGHT):
+    """:func:`oger_pressure` of the fluid particles of each frame (Pa; NaN where the box is
+    dry), as an array over ``frames``."""
     vals = []
     for f in frames:
         fl = f.fluid()
         vals.append(oger_pressure(fl.x, fl.z, fl.p, point, normal, gauge_diameter, h, method,
                                   box_height))
-    vals = np.asarray(vals, dtype=float)
+    return np.asarray(vals, dtype=float)
+
+
+def wall_pressure(frames, point, normal, gauge_diameter, h, method="mean",
+                  box_height=GAUGE_BOX_HEIGHT):
+    """:func:`gauge_series` averaged over the frames whose box holds fluid; NaN (a dry
+    gauge) if those are fewer than :data:`GAUGE_MIN_WET` of ``frames``."""
+    vals = gauge_series(frames, point, normal, gauge_diameter, h, method, box_height)
     if not np.isfinite(vals).sum() >= GAUGE_MIN_WET * max(len(vals), 1):
         return math.nan
     return float(nanmean(vals))

@@ -13,7 +13,7 @@ import pytest
 import sphillway
 from sphillway import Case, CaseError
 from sphillway.cli import main
-from sphillway.open_boundaries import (buffer_layers, discharge_from_head,
+from sphillway.open_boundaries import (LEVEL_GAIN, buffer_layers, discharge_from_head,
                                        head_from_discharge)
 from sphillway.particles import BUFFER, FLUID
 
@@ -372,7 +372,8 @@ def test_level_controlled_inflow_follows_the_flow():
     assert ob.level_probe == pytest.approx(max(12 * ob.dx, 0.2 * ob.depth))
     assert abs(h_m - ob.depth) < 0.1 * ob.depth and abs(ob.level - ob.depth) < 0.1 * ob.depth
     gain = math.sqrt(G / ob.depth_volume)
-    assert ob.u_in == pytest.approx(max(0.0, ob.u_integral + gain * (ob.depth_volume - ob.level)),
+    assert ob.u_in == pytest.approx(max(0.0, ob.u_integral + LEVEL_GAIN * gain
+                                           * (ob.depth_volume - ob.level)),
                                     rel=1e-12)
     assert ob.u_in != u0  # it has reacted to the flow
     buf = pa.kind == BUFFER

@@ -90,23 +90,37 @@ from .particles import BUFFER, FLUID, WALL
 
 __all__ = ["Inflow", "Outflow", "OpenBoundarySpec", "OpenBoundaries", "buffer_layers",
            "discharge_from_head", "head_from_discharge", "MAX_BUFFER_LAYERS",
-           "floor_beyond_buffer", "OUTFLOW_MODES", "INFLOW_CONTROLS", "LEVEL_RELAXATION",
-           "LEVEL_INTEGRAL", "LEVEL_PROBE", "LEVEL_PROBE_DEPTH"]
+           "floor_beyond_buffer", "OUTFLOW_MODES", "INFLOW_CONTROLS", "LEVEL_GAIN",
+           "LEVEL_FILTER", "LEVEL_INTEGRAL", "LEVEL_PROBE", "LEVEL_PROBE_DEPTH"]
 
 #: most buffer layers any smoothing length allowed by the case file needs
 #: (``physics.coef_h <= 2``: ``2h/dx <= 5.66``)
 MAX_BUFFER_LAYERS = 8
 OUTFLOW_MODES = ("delete", "buffer")
 INFLOW_CONTROLS = ("discharge", "level")
-#: ``control = "level"``: filter time (s) of the measured level, integral time (s) of the
-#: level controller, and the distance past the inlet line where the level is measured: at
-#: least ``LEVEL_PROBE`` dx and ``LEVEL_PROBE_DEPTH`` times the buffer depth.  Why the depth:
-#: the buffer pushes its whole column like a piston wavemaker, whose local (evanescent)
-#: disturbance decays over a fraction of the depth, not of dx; a probe inside it makes the
-#: controller answer its own push (measured on a 1.7 m deep group-2 reach at dx = 0.01 m,
-#: probe 0.12 m: the inflow stopped for 0.25-0.4 s at a time and q swung by a factor of two).
-LEVEL_RELAXATION = 0.05
-LEVEL_INTEGRAL = 0.5
+#: ``control = "level"``: the proportional gain as a fraction of the long-wave impedance
+#: ``sqrt(g/d_r)``, the time constant of the level filter in units of ``sqrt(d_r/g)``, the
+#: integral time (s), and the distance past the inlet line where the level is measured: at
+#: least ``LEVEL_PROBE`` dx and ``LEVEL_PROBE_DEPTH`` times the buffer depth.
+#: Why the gain and the filter (ninth session): with the full impedance (gain 1) and a
+#: 0.05 s filter, the controller's loop gain on the wave its own push sends past the probe
+#: is one, and on the deep group-2 reaches (1.7 m at dx = 0.01 m) the buffer velocity
+#: oscillated at about 2.5 Hz by 20-30 % of its mean, growing until clapotis jets left the
+#: domain top; half the gain and a filter of ``sqrt(d_r/g)`` (0.42 s there, 0.17 s on a
+#: 0.3 m weir reach) answer the slow storage of the reach and not its short waves (the
+#: oscillation fell to 1.3 % over 1-1.5 s on that reach; docs/open_boundaries.md).  The
+#: integral time then sets the damping of the storage mode (reach storage, crest and
+#: controller as one lumped linear system: damping ratio 0.6-0.9 with 1.5 s on the group-2,
+#: Hager-Schwalt and Meireles-Matos reaches; 0.13-0.2 on the 1.7 m reach with 0.5 s, which
+#: that run showed as a 3 s swing of the level by ±2 %).
+#: Why the probe distance: the buffer pushes its whole column like a piston wavemaker,
+#: whose local (evanescent) disturbance decays over a fraction of the depth, not of dx; a
+#: probe inside it makes the controller answer its own push (measured on a 1.7 m deep
+#: group-2 reach at dx = 0.01 m, probe 0.12 m: the inflow stopped for 0.25-0.4 s at a time
+#: and q swung by a factor of two).
+LEVEL_GAIN = 0.5
+LEVEL_FILTER = 1.0
+LEVEL_INTEGRAL = 1.5
 LEVEL_PROBE = 12.0
 LEVEL_PROBE_DEPTH = 0.2
 
@@ -179,11 +193,13 @@ class Inflow:
     measured ``max(LEVEL_PROBE dx, LEVEL_PROBE_DEPTH d_r)`` downstream of the inlet line
     (:data:`LEVEL_PROBE`, :data:`LEVEL_PROBE_DEPTH`; fluid volume ``m/ρ``
     per unit length under a smooth window 8 ``dx`` wide, filtered with the time constant
-    :data:`LEVEL_RELAXATION`), and the buffer velocity follows a proportional-integral law
-    on the level error ``e = d_r - h_m``,
-    ``U = U_I + sqrt(g/d_r) e``, ``dU_I/dt = sqrt(g/d_r) e / T_I`` (:data:`LEVEL_INTEGRAL`,
-    ``U >= 0``).  The proportional gain is the long-wave impedance of a reservoir connection
-    (a rise ``e`` carries ``sqrt(g d_r) e`` of discharge); the integral removes the offset.
+    ``T_f = LEVEL_FILTER sqrt(d_r/g)``, :data:`LEVEL_FILTER`), and the buffer velocity
+    follows a proportional-integral law on the level error ``e = d_r - h_m``,
+    ``U = U_I + K sqrt(g/d_r) e``, ``dU_I/dt = sqrt(g/d_r) e / T_I`` (``K`` =
+    :data:`LEVEL_GAIN`, ``T_I`` = :data:`LEVEL_INTEGRAL`, ``U >= 0``).  ``sqrt(g/d_r)`` is
+    the long-wave impedance of a reservoir connection (a rise ``e`` carries ``sqrt(g d_r) e``
+    of discharge); ``K < 1`` and the filter keep the controller from answering the waves of
+    its own push; the integral removes the offset.
     ``U_I`` starts at the velocity of ``q`` (:meth:`resolve`: the critical-flow estimate of
     ``head``); ``q`` is then only that estimate.  The storage of the reach then no longer has to fill to
     the level the downstream control sets, so a weir or spillway fed this way settles in
@@ -431,11 +447,13 @@ class OpenBoundaries:
         if not dt > 0:
             return
         h_m = self._column_depth(sim.particles, self.x_in + self.level_probe)
-        self.level += min(1.0, dt / LEVEL_RELAXATION) * (h_m - self.level)
-        gain = math.sqrt(self._k.gravity / self.depth_volume)
+        g = self._k.gravity
+        filter_time = LEVEL_FILTER * math.sqrt(self.depth_volume / g)
+        self.level += min(1.0, dt / filter_time) * (h_m - self.level)
+        gain = math.sqrt(g / self.depth_volume)
         e = self.depth_volume - self.level
         self.u_integral = max(0.0, self.u_integral + dt / LEVEL_INTEGRAL * gain * e)
-        self.u_in = max(0.0, self.u_integral + gain * e)
+        self.u_in = max(0.0, self.u_integral + LEVEL_GAIN * gain * e)
 
     def _column_depth(self, pa, xc, width=4.0):
         """Depth (m) of the fluid at ``xc``: volume ``m/ρ`` per unit length under the 1-D

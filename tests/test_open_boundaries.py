@@ -388,6 +388,27 @@ def test_level_controlled_inflow_follows_the_flow():
         _weir_sim(tank_length=0.6, inflow_control="level")
 
 
+def test_level_law_damps_the_storage_mode(monkeypatch):
+    """The lumped storage-mode model of the level control (reach storage, crest rating
+    1.5 q/H, filter, PI law).  Reference: the 1.7 m deep G2-H075-3.0 reach (h_c/h_s = 7.5,
+    q = 1.32 m²/s, H = 0.85 m) at dx = 0.01 m with the integral time at 0.5 s swung slowly
+    with a period of about 3 s (ninth session, docs/open_boundaries.md); the model must give
+    that period within 20 % and a light damping, and with the module's 1.5 s a damping ratio
+    of at least 0.55 on that reach and on the validation and group-1 reaches."""
+    from sphillway import open_boundaries as obm
+    reaches = [(1.72, 1.7, 1.32, 0.85), (1.72, 2.9, 1.32, 0.85),  # group 2, crest storage too
+               (0.46, 0.8, 0.025, 0.06), (0.58, 0.8, 0.13, 0.18),  # Hager-Schwalt heads
+               (0.5, 0.8, 0.1, 0.15), (0.54, 1.1, 0.23, 0.3)]  # Meireles-Matos, group 1
+    for reach in reaches:
+        period, zeta = obm.level_control_storage_mode(*reach)
+        assert zeta >= 0.55 and 4.0 < period < 8.0, (reach, period, zeta)
+    monkeypatch.setattr(obm, "LEVEL_INTEGRAL", 0.5)
+    period, zeta = obm.level_control_storage_mode(1.72, 1.7, 1.32, 0.85)
+    assert period == pytest.approx(3.0, rel=0.2) and zeta < 0.25
+    with pytest.raises(ValueError, match="head"):
+        obm.level_control_storage_mode(1.0, 1.0, 0.5, 0.0)
+
+
 def test_reach_floor_raises_the_inflow_reach():
     """``reach_floor``: the reach floor, the buffer and the fluid start that high; the inflow
     sees a weir ``weir_height - reach_floor`` high (its critical-flow q includes the larger

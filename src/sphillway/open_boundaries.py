@@ -91,7 +91,8 @@ from .particles import BUFFER, FLUID, WALL
 __all__ = ["Inflow", "Outflow", "OpenBoundarySpec", "OpenBoundaries", "buffer_layers",
            "discharge_from_head", "head_from_discharge", "MAX_BUFFER_LAYERS",
            "floor_beyond_buffer", "OUTFLOW_MODES", "INFLOW_CONTROLS", "LEVEL_GAIN",
-           "LEVEL_FILTER", "LEVEL_INTEGRAL", "LEVEL_PROBE", "LEVEL_PROBE_DEPTH"]
+           "LEVEL_FILTER", "LEVEL_INTEGRAL", "LEVEL_PROBE", "LEVEL_PROBE_DEPTH",
+           "level_control_storage_mode"]
 
 #: most buffer layers any smoothing length allowed by the case file needs
 #: (``physics.coef_h <= 2``: ``2h/dx <= 5.66``)
@@ -123,6 +124,39 @@ LEVEL_FILTER = 1.0
 LEVEL_INTEGRAL = 1.5
 LEVEL_PROBE = 12.0
 LEVEL_PROBE_DEPTH = 0.2
+
+
+def level_control_storage_mode(depth: float, storage_length: float, q: float, head: float,
+                               g: float = 9.81) -> tuple[float, float]:
+    """Period (s) and damping ratio of the slow *storage mode* of a level-controlled reach.
+
+    A lumped linear model of the reach storage, the crest and the controller of
+    :class:`Inflow` (``control = "level"``): the level deviation ``η`` of a reach
+    ``storage_length`` (m) long obeys ``L dη/dt = d δU - (dq/dh) η`` with the crest rating
+    ``dq/dh = 1.5 q/H`` (critical flow, ``q`` in m²/s over the head ``head`` in m), the
+    filtered level ``dη_f/dt = (η - η_f)/T_f``, and the buffer velocity
+    ``δU = δU_I - K sqrt(g/d) η_f``, ``dδU_I/dt = -sqrt(g/d) η_f / T_I`` (the module's
+    :data:`LEVEL_GAIN`, :data:`LEVEL_FILTER`, :data:`LEVEL_INTEGRAL`).  Returns
+    ``(inf, 1.0)`` when the slowest modes do not oscillate.  The model leaves out the waves
+    (the reason for ``K < 1`` and the filter); it says how fast the controller settles the
+    mean level: a damping ratio below about 0.3 shows as a slow swing of level and
+    discharge with this period."""
+    for name, value in (("depth", depth), ("storage_length", storage_length), ("q", q),
+                        ("head", head), ("g", g)):
+        if not value > 0:
+            raise ValueError(f"{name} = {value!r} must be > 0")
+    gain = math.sqrt(g / depth)
+    filter_time = LEVEL_FILTER * math.sqrt(depth / g)
+    rating = 1.5 * q / head
+    a = np.array([[-rating / storage_length, -LEVEL_GAIN * gain * depth / storage_length,
+                   depth / storage_length],
+                  [1.0 / filter_time, -1.0 / filter_time, 0.0],
+                  [0.0, -gain / LEVEL_INTEGRAL, 0.0]])
+    modes = [e for e in np.linalg.eigvals(a) if abs(e.imag) > 1e-12 * abs(e)]
+    if not modes:
+        return math.inf, 1.0
+    e = max(modes, key=lambda m: m.real)  # the slowest-decaying oscillation
+    return float(2.0 * math.pi / abs(e.imag)), float(-e.real / abs(e))
 
 
 def buffer_layers(h: float, dx: float) -> int:

@@ -108,8 +108,8 @@ INFLOW_CONTROLS = ("discharge", "level")
 #: is one, and on the deep group-2 reaches (1.7 m at dx = 0.01 m) the buffer velocity
 #: oscillated at about 2.5 Hz by 20-30 % of its mean, growing until clapotis jets left the
 #: domain top; half the gain and a filter of ``sqrt(d_r/g)`` (0.42 s there, 0.17 s on a
-#: 0.3 m weir reach) answer the slow storage of the reach and not its short waves (the
-#: oscillation fell to 1.3 % over 1-1.5 s on that reach; docs/open_boundaries.md).  The
+#: 0.3 m weir reach) answer the slow storage of the reach and not its short waves (0.7 %
+#: against 17.9 % over 1-1.5 s on that reach, benchmarks/level_control.py).  The
 #: integral time then sets the damping of the storage mode (reach storage, crest and
 #: controller as one lumped linear system: damping ratio 0.6-0.9 with 1.5 s on the group-2,
 #: Hager-Schwalt and Meireles-Matos reaches; 0.13-0.2 on the 1.7 m reach with 0.5 s, which

@@ -4,18 +4,19 @@ current control law beside the law used before the ninth session, on one thesis 
 `control = "level"` (``sphillway.open_boundaries``, ``Inflow``) moves the buffer at
 ``U = U_I + K sqrt(g/d_r) e`` with ``e`` the level error filtered over ``T_f``.  Before the
 ninth session ``K = 1``, ``T_f = 0.05 s`` and ``T_I = 0.5 s``; on the 1.7 m deep reaches
-of the group-2 spillways at dx = 0.01 m the buffer velocity then oscillated by 20-30 % of
+of the group-2 spillways at dx = 0.01 m the buffer velocity then oscillated by 21-31 % of
 its mean and two tasks stopped with particles thrown out of the domain top.  This script
 runs the same task with each law (module constants patched, nothing else changed), records
 the buffer velocity, the measured level and the highest fluid particle near the inlet every
 0.01 s, and reports their scatter after ``--settle`` seconds.
 
-    python benchmarks/level_control.py G2-H075-3.0 7.5 --dx 0.01 --t-end 3.5 \\
+    python benchmarks/level_control.py G2-H075-3.0 7.5 --dx 0.01 --t-end 1.5 --settle 1.0 \\
         --out benchmarks/results/level_control
 
 Writes OUT.json (the command, the machine, per law: the statistics and the status) and
 OUT_series.csv (time series of every law).  The variants run one after the other in this
-process; one task at dx = 0.01 m for 3.5 s takes about 10 minutes per law on one thread.
+process; that task at dx = 0.01 m for 1.5 s took about 13 minutes per law on one thread of
+a shared machine (docs/open_boundaries.md).
 """
 
 from __future__ import annotations
@@ -39,8 +40,8 @@ from sphillway.sweep import thesis_tasks
 sys.path.insert(0, str(Path(__file__).parent))
 from bench_step import machine  # noqa: E402
 
-#: (name, proportional gain K, filter time: seconds if float, None = LEVEL_FILTER sqrt(d/g),
-#: integral time s)
+#: law name: (proportional gain K, filter time in s or None for LEVEL_FILTER sqrt(d/g),
+#: integral time in s)
 LAWS = {
     "current": (obm.LEVEL_GAIN, None, obm.LEVEL_INTEGRAL),
     "before_ninth_session": (1.0, 0.05, 0.5),

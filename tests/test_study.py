@@ -167,6 +167,36 @@ def test_cavitation_limit_discharge_table():
     assert i["q_prototype_study_m2s"] == 39.0  # inclined 1V:3H, h_s = 0.9 m prototype
 
 
+def test_cavitation_table_with_the_maximum_velocity_as_reference():
+    # the same runs with σ_min taken at V_o = V_max: the table reads the other key
+    recs = _group2("G2-H05-2.0", "horizontal", 0.0, 0.05, 2.0, [0.5, 0.6, 0.7],
+                   [1.0, 0.9, 0.8])
+    for r, s in zip(recs, [0.7, 0.6 + 1e-12, 0.5]):
+        r["sigma_min_prototype_vmax"] = s
+    mean = study.cavitation_table(recs)[0]
+    vmax = study.cavitation_table(recs, reference_velocity="max")[0]
+    assert mean["method"] == "extrapolated" and mean["q_model_m2s"] == pytest.approx(0.9)
+    assert vmax["method"] == "interpolated" and vmax["q_model_m2s"] == pytest.approx(0.6)
+    assert (mean["reference_velocity"], vmax["reference_velocity"]) == ("mean", "max")
+    with pytest.raises(ValueError, match="reference_velocity"):
+        study.cavitation_table(recs, reference_velocity="median")
+
+
+def test_sigma_with_maximum_velocity_recovered_from_an_older_task_json():
+    # per step edge every gauge shares V_o, so σ(V_max) = σ(V_mean) (V_mean/V_max)²; by hand:
+    # step 1: 1.2 (2/2.5)² = 0.768, step 2: 0.9 (3/3.2)² = 0.791, step 3 dry (NaN)
+    res = {"status": "done", "parameters": {"h_s": 0.05, "theta": 0.4636},
+           "analysis": {"analysis_kind": "stepped_spillway",
+                        "steps": {"V_mean": [2.0, 3.0, None], "V_max": [2.5, 3.2, None]},
+                        "cavitation": {"sigma_min_prototype": 0.9,
+                                       "sigma_min_prototype_steps": [1.2, 0.9, None]}}}
+    rec = study.record_from_result(res)
+    assert rec["sigma_min_prototype_vmax"] == pytest.approx(0.768, rel=1e-12)
+    # written by the analysis: taken as it is
+    res["analysis"]["cavitation"]["sigma_min_prototype_vmax"] = 0.5
+    assert study.record_from_result(res)["sigma_min_prototype_vmax"] == 0.5
+
+
 def _task_json(rec):
     """A task JSON as sphillway.sweep.run_task writes it, from a synthetic record."""
     st = {k: v.tolist() for k, v in rec["steps"].items()}
@@ -196,7 +226,8 @@ def test_study_command_on_a_folder_of_task_jsons(tmp_path):
     direct = study.inception_fits(recs)["horizontal"]
     assert res["inception"]["horizontal"]["exponents"]["F_star"] == pytest.approx(
         direct["exponents"]["F_star"], rel=1e-12)
-    for name in ("runs.csv", "fits.csv", "cavitation_table.csv", "inception.png",
+    for name in ("runs.csv", "fits.csv", "cavitation_table.csv", "cavitation_table_vmax.csv",
+                 "inception.png",
                  "boundary_layer.png", "energy_loss.png", "power_law_N.png", "cavitation.png"):
         assert (d / name).is_file(), name
     with open(d / "fits.csv") as fh:

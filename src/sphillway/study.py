@@ -15,7 +15,9 @@ finished stepped-spillway runs and writes, in ``<folder>/study/``:
   of our ``L_i`` from each literature relation;
 * ``cavitation_table.csv``: for the group-2 cases, the model discharge at which the minimum
   cavitation index at prototype scale reaches ``σ = 0.6`` and its prototype value
-  ``q λ^1.5`` (``λ = 12``) beside ``data/thesis_cavitation.csv``;
+  ``q λ^1.5`` (``λ = 12``) beside ``data/thesis_cavitation.csv``, with the mean velocity
+  ``q/d`` of each step edge as the index's reference velocity; ``cavitation_table_vmax.csv``
+  the same with the step-edge profile's ``V_max`` (the study does not say which it used);
 * the design charts ``inception.png``, ``boundary_layer.png``, ``energy_loss.png``,
   ``power_law_N.png``, ``cavitation.png`` (matplotlib, Agg).
 
@@ -39,7 +41,7 @@ from . import hydraulics as hy
 __all__ = ["STUDY_FITS", "records_from_folder", "fit_power_law", "inception_fits",
            "boundary_layer_fits", "energy_loss_fits", "power_law_n_by_position",
            "literature_comparison", "cavitation_table", "aggregate", "STUDY_CAVITATION_SCALE",
-           "record_from_result", "predict", "study_cavitation", "N_BINS"]
+           "record_from_result", "predict", "study_cavitation", "N_BINS", "REFERENCE_VELOCITIES"]
 
 #: the 2013 study's fits (SPEC §4): coefficient and exponents by regressor name
 STUDY_FITS = {
@@ -89,8 +91,27 @@ def record_from_result(res: dict) -> dict | None:
         "A": _f((a.get("energy_loss") or {}).get("A")),
         "steps": {k: _arr(st.get(k)) for k in ("L", "d", "delta", "N", "dH_Ho")},
         "sigma_min_prototype": _f(cav.get("sigma_min_prototype")),
+        "sigma_min_prototype_vmax": _sigma_vmax(cav, st),
         "prototype_scale": _f(cav.get("prototype_scale", STUDY_CAVITATION_SCALE)),
     }
+
+
+def _sigma_vmax(cav, steps):
+    """``σ_min`` at prototype scale with the profile's ``V_max`` as reference velocity.
+
+    Written by the analysis since the eleventh session; for an older task JSON it is
+    recovered exactly from the per-step minima with ``V_mean``: at one step edge every gauge
+    shares the reference velocity, so ``σ`` scales by ``(V_mean/V_max)²`` (the same ratio at
+    model and prototype scale)."""
+    if "sigma_min_prototype_vmax" in cav:
+        return _f(cav["sigma_min_prototype_vmax"])
+    s = _arr(cav.get("sigma_min_prototype_steps"))
+    vm, vx = _arr(steps.get("V_mean")), _arr(steps.get("V_max"))
+    if s.size == 0 or s.size != vm.size or s.size != vx.size:
+        return math.nan
+    with np.errstate(invalid="ignore", divide="ignore"):
+        r = s * (vm / vx) ** 2
+    return float(np.nanmin(r)) if np.isfinite(r).any() else math.nan
 
 
 def records_from_folder(folder) -> list[dict]:
@@ -355,13 +376,21 @@ def study_cavitation() -> list[dict]:
     return [{k: (v if k == "step_shape" else float(v)) for k, v in r.items()} for r in rows]
 
 
-def cavitation_table(records, scale=STUDY_CAVITATION_SCALE, sigma_limit=hy.SIGMA_ONSET) -> list:
+#: reference velocity ``V_o`` of the cavitation index -> the record key of its ``σ_min``
+REFERENCE_VELOCITIES = {"mean": "sigma_min_prototype", "max": "sigma_min_prototype_vmax"}
+
+
+def cavitation_table(records, scale=STUDY_CAVITATION_SCALE, sigma_limit=hy.SIGMA_ONSET,
+                     reference_velocity="mean") -> list:
     """For every group-2 case among the records: the model discharge ``q`` (m²/s, crest
     discharge of the runs) at which the minimum cavitation index at prototype scale
     (``σ_min``, from the runs' analysis at their ``prototype_scale``) reaches
     ``sigma_limit``, and the prototype value ``q λ^1.5``; beside the study's row of
     ``data/thesis_cavitation.csv`` (matched by step shape, inclination, prototype step
     height ``λ h_s`` and slope).
+
+    ``reference_velocity``: ``"mean"`` (``V_o = q/d`` at each step edge, Falvey 1990) or
+    ``"max"`` (the step-edge profile's ``V_max``); the study does not say which it used.
 
     ``method``: ``"interpolated"`` between two runs (:func:`sphillway.analysis.
     cavitation_limit_discharge`), ``"extrapolated"`` (a straight line σ(q) through the runs,
@@ -371,6 +400,10 @@ def cavitation_table(records, scale=STUDY_CAVITATION_SCALE, sigma_limit=hy.SIGMA
     σ does not fall monotonically with ``q``."""
     from .analysis import cavitation_limit_discharge
 
+    if reference_velocity not in REFERENCE_VELOCITIES:
+        raise ValueError(f"reference_velocity must be one of {sorted(REFERENCE_VELOCITIES)}, "
+                         f"got {reference_velocity!r}")
+    key = REFERENCE_VELOCITIES[reference_velocity]
     study = study_cavitation()
     by_case = {}
     for r in records:
@@ -378,11 +411,11 @@ def cavitation_table(records, scale=STUDY_CAVITATION_SCALE, sigma_limit=hy.SIGMA
             by_case.setdefault(r["case_id"], []).append(r)
     rows = []
     for cid, rs in sorted(by_case.items()):
-        rs = [r for r in rs if math.isfinite(r["sigma_min_prototype"]) and r["q"] > 0]
+        rs = [r for r in rs if math.isfinite(r.get(key, math.nan)) and r["q"] > 0]
         r0 = by_case[cid][0]
         scales = {r["prototype_scale"] for r in rs}
         q = np.array([r["q"] for r in rs])
-        s = np.array([r["sigma_min_prototype"] for r in rs])
+        s = np.array([r[key] for r in rs])
         order = np.argsort(q)
         q, s = q[order], s[order]
         q_lim, method = math.nan, "none"
@@ -406,7 +439,8 @@ def cavitation_table(records, scale=STUDY_CAVITATION_SCALE, sigma_limit=hy.SIGMA
         q_proto = float(hy.froude_scale(q_lim, "discharge", scale)) if math.isfinite(q_lim) \
             else math.nan
         rows.append({
-            "case_id": cid, "step_shape": r0["step_shape"], "incl_H": r0["incl_H"],
+            "case_id": cid, "reference_velocity": reference_velocity,
+            "step_shape": r0["step_shape"], "incl_H": r0["incl_H"],
             "h_s_prototype_m": hs_p, "slope_H": r0["slope_H"], "n_runs": len(rs),
             "q_model_runs": ";".join(f"{v:.4g}" for v in q),
             "sigma_min_runs": ";".join(f"{v:.4g}" for v in s),
@@ -449,7 +483,7 @@ def _fit_rows(inc, bl):
     return rows
 
 
-def _figures(d, records, inc, bl, en, nn, cav):
+def _figures(d, records, inc, bl, en, nn, cav, cav_vmax):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -547,20 +581,21 @@ def _figures(d, records, inc, bl, en, nn, cav):
     ax.set_ylabel("N of V/V_max = (y/δ)^(1/N)")
     _legend(ax, fontsize=7)
     files.append(_save(fig, d / "power_law_N.png"))
-    # cavitation
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    for k, row in enumerate(cav):
-        q = [float(v) for v in row["q_model_runs"].split(";") if v]
-        s_ = [float(v) for v in row["sigma_min_runs"].split(";") if v]
-        qp = hy.froude_scale(np.array(q), "discharge", STUDY_CAVITATION_SCALE) if q else []
-        line, = ax.plot(qp, s_, "o-", ms=4, label=row["case_id"])
-        if math.isfinite(row["q_prototype_study_m2s"]):
-            ax.axvline(row["q_prototype_study_m2s"], color=line.get_color(), ls=":", lw=0.8)
-    ax.axhline(hy.SIGMA_ONSET, color="r", lw=1.0, label="σ = 0.6")
-    ax.set_xlabel(f"prototype q (m²/s), λ = {STUDY_CAVITATION_SCALE:g}")
-    ax.set_ylabel("minimum cavitation index σ (prototype)")
-    ax.set_title("group 2; dotted: the study's limit discharge", fontsize=8)
-    _legend(ax, fontsize=6, ncol=2)
+    # cavitation, with either reference velocity
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5), sharex=True, sharey=True)
+    for ax, table, v_o in zip(axes, (cav, cav_vmax), ("V_o = q/d (mean)", "V_o = V_max")):
+        for row in table:
+            q = [float(v) for v in row["q_model_runs"].split(";") if v]
+            s_ = [float(v) for v in row["sigma_min_runs"].split(";") if v]
+            qp = hy.froude_scale(np.array(q), "discharge", STUDY_CAVITATION_SCALE) if q else []
+            line, = ax.plot(qp, s_, "o-", ms=4, label=row["case_id"])
+            if math.isfinite(row["q_prototype_study_m2s"]):
+                ax.axvline(row["q_prototype_study_m2s"], color=line.get_color(), ls=":", lw=0.8)
+        ax.axhline(hy.SIGMA_ONSET, color="r", lw=1.0, label="σ = 0.6")
+        ax.set_xlabel(f"prototype q (m²/s), λ = {STUDY_CAVITATION_SCALE:g}")
+        ax.set_title(f"group 2, {v_o}; dotted: the study's limit discharge", fontsize=8)
+    axes[0].set_ylabel("minimum cavitation index σ (prototype)")
+    _legend(axes[0], fontsize=6, ncol=2)
     files.append(_save(fig, d / "cavitation.png"))
     return files
 
@@ -599,6 +634,7 @@ def aggregate(folder, out_dir=None, figures=True, records=None) -> dict:
     nn = power_law_n_by_position(records)
     lit = literature_comparison(records)
     cav = cavitation_table(records)
+    cav_vmax = cavitation_table(records, reference_velocity="max")
     runs = []
     for r in records:
         ks, fs, hc = _derived(r)
@@ -608,11 +644,13 @@ def aggregate(folder, out_dir=None, figures=True, records=None) -> dict:
                      "q_target": r["q_target"], "q": r["q"], "hc_over_hs": hc, "F_star": fs,
                      "L_i": r["L_i"], "d_i": r["d_i"],
                      "L_i_over_Ks": r["L_i"] / ks if math.isfinite(r["L_i"]) else math.nan,
-                     "A": r["A"], "sigma_min_prototype": r["sigma_min_prototype"]})
+                     "A": r["A"], "sigma_min_prototype": r["sigma_min_prototype"],
+                     "sigma_min_prototype_vmax": r.get("sigma_min_prototype_vmax", math.nan)})
     files = [_write_rows(d / "runs.csv", runs), _write_rows(d / "fits.csv", _fit_rows(inc, bl)),
-             _write_rows(d / "cavitation_table.csv", cav)]
+             _write_rows(d / "cavitation_table.csv", cav),
+             _write_rows(d / "cavitation_table_vmax.csv", cav_vmax)]
     if figures and records:
-        files += _figures(d, records, inc, bl, en, nn, cav)
+        files += _figures(d, records, inc, bl, en, nn, cav, cav_vmax)
 
     def strip(fits):
         return {k: {kk: vv for kk, vv in v.items() if kk != "points"} for k, v in fits.items()}
@@ -623,7 +661,7 @@ def aggregate(folder, out_dir=None, figures=True, records=None) -> dict:
            "power_law_N": {k: ({kk: vv for kk, vv in v.items() if kk != "points"}
                                if isinstance(v, dict) and "points" in v else v)
                            for k, v in nn.items()},
-           "literature": lit, "cavitation": cav}
+           "literature": lit, "cavitation": cav, "cavitation_vmax": cav_vmax}
     res["outputs"] = [str(f) for f in files] + [str(d / "study.json")]
     (d / "study.json").write_text(json.dumps(jsonable(res), indent=1))
     return res

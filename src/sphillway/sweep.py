@@ -138,7 +138,7 @@ SUMMARY_COLUMNS = (
     "task", "status", "case_id", "group", "step_shape", "slope_H", "incl_H", "h_s",
     "hc_over_hs_target", "q_target", "dx", "t_end", "t_reached", "wall_s", "steps",
     "particles", "q", "hc_over_hs", "F_star", "L_i", "d_i", "L_i_over_Ks", "A", "N_mean",
-    "sigma_min_prototype", "q_prototype", "message",
+    "sigma_min_prototype", "sigma_min_prototype_vmax", "q_prototype", "message",
 )
 
 
@@ -626,6 +626,7 @@ def summary_row(task: dict, res: dict | None, status: str = "missing", message: 
                    A=_get(a, "energy_loss", "A"),
                    N_mean=sum(n) / len(n) if n else math.nan,
                    sigma_min_prototype=_get(a, "cavitation", "sigma_min_prototype"),
+                   sigma_min_prototype_vmax=_get(a, "cavitation", "sigma_min_prototype_vmax"),
                    q_prototype=_get(a, "cavitation", "q_prototype"))
     return row
 

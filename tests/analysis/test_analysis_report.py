@@ -10,7 +10,7 @@ import pytest
 from synthetic_fields import DX, H, RHO0, lattice
 
 from sphillway.analysis import (HydraulicGeometry, add_analyze_arguments, analyze_file,
-                                run_analyze, select_frames)
+                                minimum_cavitation_index, run_analyze, select_frames)
 
 THETA = math.atan(0.5)
 SPILLWAY = {
@@ -87,6 +87,14 @@ def test_analyze_spillway_file(tmp_path):
     j = int(np.argmax(reached))
     assert 0 < j and st["L"][j - 1] < on_disk["inception_point"]["L_i"] <= st["L"][j]
     assert on_disk["energy_loss"]["A"] > 0
+    # the cavitation index with either reference velocity, from the gauge pressures by hand
+    cav = on_disk["cavitation"]
+    for suffix, v_o in (("", st["V_mean"]), ("_vmax", st["V_max"])):
+        by_hand = [minimum_cavitation_index(
+            [math.nan if v is None else v for v in sp["tread"]["p"] + sp["riser"]["p"]],
+            v, cav["prototype_scale"]) for sp, v in zip(on_disk["step_pressures"], v_o)]
+        assert cav[f"sigma_min_prototype_steps{suffix}"] == pytest.approx(by_hand, rel=1e-12)
+        assert cav[f"sigma_min_prototype{suffix}"] == pytest.approx(min(by_hand), rel=1e-12)
     # N = 5 by construction; the thin first layer (δ ≈ 1.4h) is smoothed most, so the median
     assert np.median(on_disk["steps"]["N"]) == pytest.approx(5.0, rel=0.1)
     for name in ("free_surface.png", "depth_boundary_layer.png", "velocity_profiles.png",

@@ -7,7 +7,9 @@ What is computed depends on ``geometry.kind`` in the file (SPEC §3):
 * ``stepped_spillway``: all of the above plus, at every step edge, depth, velocity profile,
   ``δ``, ``N``, ``α``, ``H`` and ``ΔH/H_o``; the inception point with the empirical relations
   of SPEC §4 for comparison; the energy-loss constant ``A``; step-face pressures and the
-  cavitation index at model and prototype scale;
+  cavitation index at model and prototype scale, with the mean velocity ``q/d`` of each step
+  edge as reference velocity ``V_o`` (``sigma_*``) and with the profile's ``V_max``
+  (``sigma_*_vmax``);
 * no geometry (tanks, dam breaks): free surface and pressure against depth.
 
 Outputs in ``out_dir``: ``analysis.json``, CSV tables and PNG figures.
@@ -145,18 +147,31 @@ def _spillway(out, sampler, gauge, gauge_height, scale):
             sp[face]["P_rho_g_hc"] = [p / (out.rho0 * g * h_c) if h_c > 0 else math.nan
                                       for p in sp[face]["p"]]
     res["step_pressures"] = gauge_p
-    sig_model, sig_proto = [], []
-    for sp, v in zip(gauge_p, steps["V_mean"]):
-        p = sp["tread"]["p"] + sp["riser"]["p"]
-        sig_model.append(minimum_cavitation_index(p, v, 1.0, out.rho0))
-        sig_proto.append(minimum_cavitation_index(p, v, scale, out.rho0))
     res["cavitation"] = {
         "prototype_scale": scale, "q_prototype": float(hy.froude_scale(q, "discharge", scale)),
-        "sigma_min_model_steps": sig_model, "sigma_min_prototype_steps": sig_proto,
-        "sigma_min_model": float(np.nanmin(sig_model)) if np.isfinite(sig_model).any() else math.nan,
-        "sigma_min_prototype": float(np.nanmin(sig_proto)) if np.isfinite(sig_proto).any() else math.nan,
-        "sigma_onset": hy.SIGMA_ONSET}
+        "sigma_onset": hy.SIGMA_ONSET,
+        "reference_velocity": "sigma_*: V_o = V_mean = q/d at each step edge (Falvey 1990); "
+                              "sigma_*_vmax: V_o = V_max of the step-edge velocity profile"}
+    # SPEC §3 leaves V_o open; the mean velocity is Falvey's reference, the profile maximum
+    # (the free-stream velocity over the pseudo-bottom) is the other reading in use, and it
+    # moves σ by (V_mean/V_max)², more than any other choice of the analysis (docs/study.md)
+    for suffix, v_ref in (("", steps["V_mean"]), ("_vmax", steps["V_max"])):
+        sig_model, sig_proto = [], []
+        for sp, v in zip(gauge_p, v_ref):
+            p = sp["tread"]["p"] + sp["riser"]["p"]
+            sig_model.append(minimum_cavitation_index(p, v, 1.0, out.rho0))
+            sig_proto.append(minimum_cavitation_index(p, v, scale, out.rho0))
+        res["cavitation"].update({
+            f"sigma_min_model_steps{suffix}": sig_model,
+            f"sigma_min_prototype_steps{suffix}": sig_proto,
+            f"sigma_min_model{suffix}": _nanmin(sig_model),
+            f"sigma_min_prototype{suffix}": _nanmin(sig_proto)})
     return res, profiles
+
+
+def _nanmin(values):
+    v = np.asarray(values, dtype=float)
+    return float(np.nanmin(v)) if np.isfinite(v).any() else math.nan
 
 
 def _tank(out, sampler, n_bins=20):

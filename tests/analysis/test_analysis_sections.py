@@ -28,6 +28,22 @@ def test_free_surface_of_rectangular_block(sampler):
     assert abs(prof.depth_highest - 0.2) < DX / 2
 
 
+def test_equivalent_depth_of_compact_and_loose_blocks(sampler):
+    """d_eq = ∫ c dy is the water volume across the section: a compact 0.2 m block reads
+    0.2 m within 1 % (as does the colour depth, within dx/2); with every other particle taken
+    out of its upper half (a loose layer of half the water, 0.15 m of water in all) d_eq
+    reads 0.15 m within 3 %, while the colour-0.5 surface stays near the top (above 0.17 m)."""
+    x, z = lattice(0.0, 0.6, 0.0, 0.2)
+    prof = sample_section([make_frame(x, z)], Section.vertical(0.305, 0.0), sampler, DX)
+    assert prof.depth_equivalent == pytest.approx(0.2, rel=0.01)
+    ix, iz = np.rint(x / DX - 0.5).astype(int), np.rint(z / DX - 0.5).astype(int)
+    keep = (z < 0.1) | ((ix + iz) % 2 == 0)  # a checkerboard above z = 0.1 m
+    prof = sample_section([make_frame(x[keep], z[keep])], Section.vertical(0.305, 0.0),
+                          sampler, DX)
+    assert prof.depth_equivalent == pytest.approx(0.15, rel=0.03)
+    assert prof.depth_colour > 0.17
+
+
 def test_colour_depth_crossing():
     y = np.array([-0.1, 0.0, 0.1, 0.2, 0.3, 0.4])
     c = np.array([0.0, 0.6, 1.0, 0.8, 0.4, 0.0])

@@ -108,14 +108,14 @@ def step_edge_analysis(frames, geometry, sampler, dx, H_o, g=hy.G, tolerance=Non
 
     ``H_o`` is the upstream total head above the crest (m); above step edge ``k`` it is
     ``H_o + z_crest - z_k``.  Returns ``(table, profiles)``: ``table`` maps column names
-    (``L, x, z, q, d, d_highest, V_max, delta, N, alpha, V_mean, H, H_o, dH_Ho``; SI) to
+    (``L, x, z, q, d, d_highest, d_eq, V_max, delta, N, alpha, V_mean, H, H_o, dH_Ho``; SI) to
     lists, one entry per edge, plus the inception point ``L_i, d_i`` and the energy-loss
     fit ``A, A_r`` (on ``L/L_i``); ``profiles`` the :class:`SectionProfile` objects.
     ``tolerance`` of :func:`inception_point` defaults to ``dx``.
     """
     theta = geometry.chute_angle
-    cols = {k: [] for k in ("L", "x", "z", "q", "d", "d_highest", "V_max", "delta", "N",
-                            "alpha", "V_mean", "H", "H_o", "dH_Ho")}
+    cols = {k: [] for k in ("L", "x", "z", "q", "d", "d_highest", "d_eq", "V_max", "delta",
+                            "N", "alpha", "V_mean", "H", "H_o", "dH_Ho")}
     profiles = []
     for (x, z), L in zip(geometry.step_edges, geometry.step_edge_distances):
         prof = sample_section(frames, Section.normal_to_pseudo_bottom((x, z), theta), sampler, dx)
@@ -129,7 +129,7 @@ def step_edge_analysis(frames, geometry, sampler, dx, H_o, g=hy.G, tolerance=Non
         head = float(hy.total_head(d, v_mean, theta, alpha, g)) if ok else math.nan
         h_o = H_o + geometry.crest_z - z
         for k, v in (("L", L), ("x", x), ("z", z), ("q", prof.discharge), ("d", d),
-                     ("d_highest", prof.depth_highest),
+                     ("d_highest", prof.depth_highest), ("d_eq", prof.depth_equivalent),
                      ("V_max", float(np.nanmax(V)) if ok else math.nan), ("delta", delta),
                      ("N", power_law_exponent(y, V, delta, 0.5 * dx) if ok else math.nan),
                      ("alpha", alpha), ("V_mean", v_mean), ("H", head), ("H_o", h_o),

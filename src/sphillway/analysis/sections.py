@@ -13,7 +13,10 @@ Clear-water depth (SPEC §3), both time-averaged over the chosen frames:
 * ``depth_colour``: the highest ``y`` above the wetted bottom where the time-averaged colour
   function ``c = Σ V_b W`` falls below 0.5 (the value on a flat free surface); spray and
   isolated particles (``c ≈ 0.27`` for one cubic-spline particle at ``h = 1.3 dx``) do not
-  count, a void inside the column (under a detached jet) does.
+  count, a void inside the column (under a detached jet) does;
+* ``depth_equivalent``: ``∫ c dy`` along the line, the equivalent clear-water depth (the
+  water volume across the section), which the voids of a loose particle arrangement do not
+  inflate.
 
 Discharge ``q = ∫ u_n dy`` (m²/s) in two forms: ``discharge`` integrates the kernel flux
 density ``Σ_b V_b (u_b·flow) W`` over the whole line (from ``-2h``, so that kernel tails of
@@ -137,6 +140,17 @@ class SectionProfile:
     def discharge_profile(self):
         """``q = ∫_0^d u_n dy`` with the Shepard velocity and ``d = depth_colour`` (m²/s)."""
         return integrate(self.y, np.nan_to_num(self.velocity), 0.0, self.depth_colour)
+
+    @property
+    def depth_equivalent(self):
+        """Equivalent clear-water depth ``d_eq = ∫ c dy`` (m) of the time-averaged colour
+        function over the whole line (it starts ``2h`` below the bottom, so the kernel tails
+        of the lowest particles are kept; below the origin of a crest or step-edge section
+        lies the solid): the water volume per unit area of the section, which voids inside
+        the flow (SPH particles spread apart) do not inflate, unlike ``depth_colour``; the
+        air-water-flow definition ``∫ (1 - C) dy`` with ``1 - C`` read as the colour.  For a
+        compact flow with a flat surface the two agree."""
+        return float(trapezoid(self.colour, self.y))
 
     @property
     def mean_velocity(self):

@@ -249,6 +249,7 @@ def _plot_spillway(out, res, profiles, d):
     fig, ax = _figure(figsize=(6, 4))
     ax.plot(L, st["d"], "bo-", label="clear-water depth d (colour)")
     ax.plot(L, st["d_highest"], "c^--", label="d (highest particle)")
+    ax.plot(L, st["d_eq"], "gv:", label="equivalent depth d_eq = ∫ c dy")
     ax.plot(L, st["delta"], "ms-", label="boundary layer δ")
     if math.isfinite(ip["L_i"]):
         ax.plot(ip["L_i"], ip["d_i"], "y*", ms=15, mec="k", label=f"inception L_i = {ip['L_i']:.3f} m")

@@ -54,6 +54,8 @@ def row_of(res):
         "d_band_error_pct": 100 * g("depth_band_error", math.nan),
         "L_i_m": g("L_i", math.nan), "L_i_ref_m": g("L_i_ref", math.nan),
         "L_i_error_pct": 100 * g("L_i_error", math.nan),
+        "L_i_error_thirds_pct": ";".join(f"{100 * v:+.1f}" for v in g("L_i_error_windows", [])
+                                         if v is not None),
         "L_i_study_m": e["L_i_sph_2013"], "L_i_study_error_pct": 100 * (e["L_i_sph_2013"] / e["L_i_exp_m"] - 1),
         "d_i_m": g("d_i", math.nan), "d_i_ref_m": g("d_i_ref", math.nan),
         "d_i_error_pct": 100 * g("d_i_error", math.nan),

@@ -54,6 +54,18 @@ def test_spillway_dx_01_runs_steady_at_the_measured_discharge(runs_01, hc_hs):
     assert 0.05 < r["L_i"] < 1.118  # somewhere on the ten steps
 
 
+def test_inception_point_of_sub_windows(runs_01):
+    """The sub-window inception points: one sub-window is the whole window (the same L_i
+    and d_i errors exactly); three give three finite readings (their spread is what one
+    window determines, docs/validation.md)."""
+    r = runs_01[1.74]
+    one = mm.analyse_spillway(r["path"], r["t_from"], r["t_to"], sub_windows=1)
+    assert one["L_i_error_windows"] == [r["L_i_error"]]
+    assert one["d_i_error_windows"] == [r["d_i_error"]]
+    assert len(r["L_i_error_windows"]) == 3
+    assert all(math.isfinite(v) for v in r["L_i_error_windows"])
+
+
 @pytest.mark.parametrize("hc_hs", HC_HS)
 def test_spillway_dx_01_critical_depth_within_5_percent(runs_01, hc_hs):
     """dx = 0.01 m: the depth at the critical section (between ½ and ⅔ of the crest, Froude
@@ -88,8 +100,9 @@ def test_spillway_dx_005_hc_hs_174_critical_depth_within_4_percent(run_005):
 
 
 @pytest.mark.xfail(strict=True, reason="dx = 0.005 m, h_c/h_s = 1.74: L_i -10.5 % and d_i "
-                   "+19 % (one thread, tenth session): the flow on the chute loses too much "
-                   "head, so it is deeper and the boundary layer reaches the surface early")
+                   "+19 % (one thread, tenth session; a rerun -25 % and +23 %): the chute "
+                   "loses 1.65 times the measured head, so the flow is deeper and the boundary "
+                   "layer reaches the surface early")
 def test_spillway_dx_005_hc_hs_174_inception_point(run_005):
     """dx = 0.005 m, h_c/h_s = 1.74: L_i within 8 % and d_i within 10 % of Meireles & Matos's
     relations (issue 7; the study at dx = 0.005 m: L_i +5.7 %, d_i -6.2 %)."""

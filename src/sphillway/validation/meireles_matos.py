@@ -98,7 +98,13 @@ def spillway_case(q, dx, scheme=DEFAULT_SCHEME, *, control=None, t_end=None,
     })
 
 
-def analyse_spillway(path, t_from, t_to=math.inf, q_ref=None, *, tolerance=None):
+#: sub-windows of the averaging window over which ``analyse_spillway`` repeats the inception
+#: point, to show how well one window determines it
+INCEPTION_SUB_WINDOWS = 3
+
+
+def analyse_spillway(path, t_from, t_to=math.inf, q_ref=None, *, tolerance=None,
+                     sub_windows=INCEPTION_SUB_WINDOWS):
     """Time-averaged spillway hydraulics of the frames with ``t_from <= t <= t_to`` (s).
 
     ``q_ref`` the measured discharge (m²/s) for the reference values (default: the
@@ -112,7 +118,11 @@ def analyse_spillway(path, t_from, t_to=math.inf, q_ref=None, *, tolerance=None)
     inception point, simulated and from the relation with the simulated ``L_i``) and
     ``d_error_max`` (the largest ``|d/d_ref - 1|`` there, ``d_ref`` from the relation with
     the reference ``L_i``, ``d_i``); ``N`` (per edge up to inception) and ``N_mean``;
-    ``A``, ``A_r``."""
+    ``A``, ``A_r``; ``L_i_error_windows``, ``d_i_error_windows``: the same errors from each of
+    ``sub_windows`` consecutive, equal parts of the frames (none if 0).  δ(L) and d(L) run
+    nearly parallel near the inception point, so a few per cent in either moves ``L_i`` by a
+    step length: at dx = 0.005 m the thirds of one 2 s window gave L_i -37 ... -25 %
+    (docs/validation.md)."""
     idx = frame_window(path, t_from, t_to)
     if not idx:
         raise ValueError(f"{path}: no frame between t = {t_from} and {t_to} s")
@@ -133,6 +143,14 @@ def analyse_spillway(path, t_from, t_to=math.inf, q_ref=None, *, tolerance=None)
     d_ref = d_i_ref * hy.depth_ratio_meireles_matos_2009(L, L_i_ref)
     d_err = np.abs(d / d_ref - 1.0)
     N = np.array(steps["N"])
+    li_win, di_win = [], []
+    for part in (np.array_split(np.arange(len(frames)), sub_windows) if sub_windows else []):
+        if part.size == 0:
+            continue
+        st, _ = step_edge_analysis([frames[k] for k in part], geo, sampler, dx, uh["H_o"],
+                                   tolerance=tolerance)
+        li_win.append(st["L_i"] / L_i_ref - 1.0 if math.isfinite(st["L_i"]) else math.nan)
+        di_win.append(st["d_i"] / d_i_ref - 1.0 if math.isfinite(st["d_i"]) else math.nan)
     res = {
         "path": str(path), "dx": dx, "t_from": frames[0].time, "t_to": frames[-1].time,
         "n_frames": len(frames), "q": q, "q_ref": q_ref, "q_error": q / q_ref - 1.0,
@@ -149,6 +167,7 @@ def analyse_spillway(path, t_from, t_to=math.inf, q_ref=None, *, tolerance=None)
         "d_ratio": (d / d_i).tolist() if math.isfinite(d_i) else [math.nan] * d.size,
         "N": N.tolist(),
         "N_mean": float(np.nanmean(N[up])) if np.isfinite(N[up]).any() else math.nan,
+        "L_i_error_windows": li_win, "d_i_error_windows": di_win,
         "A": steps["A"], "A_r": steps["A_r"], "steps": steps,
         "critical_section": cs, "upstream_head": uh,
     }

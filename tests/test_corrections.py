@@ -14,6 +14,8 @@ from sphillway.equations import (
     continuity,
     pressure_gradient,
     riemann_continuity,
+    riemann_continuity_along,
+    riemann_pair_jumps,
     riemann_dissipation_limiter,
     riemann_pressure_gradient,
     riemann_star_state,
@@ -187,6 +189,38 @@ def test_riemann_pair_state_projects_on_the_pair_line():
                 *riemann_star_state_split(un_a, un_b, 500.0, 800.0, z_a, z_b, inv, dp_l, j))
         assert got == pytest.approx(want, rel=1e-13, abs=1e-15)
     assert 0.0 < riemann_dissipation_limiter(jump, rho_sum, inv, eta) < 1.0  # the limiter acts
+
+
+def test_riemann_pair_jumps_equal_the_pair_state():
+    """The pair loop's form, ``(U_a - U*, U* - U_b, P*)`` from ``U_a - U_b = -u_ab·r_ab/r`` and
+    the projected lagged jumps, equals :func:`riemann_pair_state` to round-off, with and
+    without the limiter, for approaching and receding pairs; and the continuity along the
+    pair line equals the vector form."""
+    rng = np.random.default_rng(3)
+    eta = 3.0
+    for _ in range(50):
+        dx, dz = rng.uniform(-0.01, 0.01, 2)
+        r = np.hypot(dx, dz)
+        ua, wa, ub, wb, du_l, dw_l = rng.uniform(-2.0, 2.0, 6)
+        p_a, p_b, dp_l = rng.uniform(-500.0, 3000.0, 3)
+        rho_a, rho_b = rng.uniform(980.0, 1030.0, 2)
+        z_a, z_b = rho_a * 20.0 * (rho_a / 1000.0) ** 3, rho_b * 20.0 * (rho_b / 1000.0) ** 3
+        for limited in (False, True):
+            ex, ez, un_a, un_b, u_star, p_star = riemann_pair_state(
+                dx, dz, 1.0 / r, ua, wa, ub, wb, du_l, dw_l, p_a, p_b, dp_l, z_a, z_b,
+                rho_a + rho_b, limited, eta)
+            udotr = (ua - ub) * dx + (wa - wb) * dz
+            got = riemann_pair_jumps(-udotr / r, -(du_l * dx + dw_l * dz) / r, dp_l, p_a, p_b,
+                                     z_a, z_b, 1.0 / (z_a + z_b), rho_a + rho_b, limited, eta)
+            scale = 1.0 + abs(un_a) + abs(un_b) + abs(dp_l) / (z_a + z_b)
+            assert got[0] == pytest.approx(un_a - u_star, abs=1e-13 * scale)
+            assert got[1] == pytest.approx(u_star - un_b, abs=1e-13 * scale)
+            assert got[2] == pytest.approx(p_star, rel=1e-12, abs=1e-9)
+            f = -3.0e5
+            gx, gz = f * dx, f * dz
+            vec = riemann_continuity(1e-4, rho_a, got[0] * ex, got[0] * ez, gx, gz)
+            along = riemann_continuity_along(1e-4, rho_a, got[0], -(dx * gx + dz * gz) / r)
+            assert along == pytest.approx(vec, rel=1e-12, abs=1e-12)
 
 
 def test_riemann_dissipation_limiter_zhang_2017():

@@ -26,6 +26,8 @@ __all__ = [
     "viscous_time_step_factor",
     "riemann_star_state",
     "riemann_continuity",
+    "riemann_pair_jumps",
+    "riemann_continuity_along",
     "riemann_pressure_gradient",
     "tensile_stress",
     "tensile_correction",
@@ -202,14 +204,15 @@ def riemann_dissipation_limiter(du_n, rho_sum, inv_z_sum, eta):
     about 1 (its velocity scale is the sound speed); with the limiter its scale is ``η``
     times the velocity jump itself, and receding pairs (``U_a < U_b``) get none.  Returns a
     number in ``[0, 1]``; written without a branch so that the pair loop stays straight."""
-    return min(eta * max(du_n, 0.0) * rho_sum * inv_z_sum, 1.0)
+    # the factor η ρ̄/Z̄ does not wait for du_n: a shorter chain to P* in the pair loop
+    return min(max(du_n, 0.0) * (eta * rho_sum * inv_z_sum), 1.0)
 
 
 @njit(inline="always", cache=True)
 def riemann_pair_state(dx, dz, inv_r, u_a, w_a, u_b, w_b, du_lag, dw_lag, p_a, p_b, dp_lag,
                        z_a, z_b, rho_sum, limited, eta):
-    """The star state of the pair ``ab`` along ``e = (r_b - r_a)/|r_ab|``, as both
-    interaction loops need it: ``(e_x, e_z, U_a, U_b, U*, P*)`` with ``U = u·e`` (m/s),
+    """The star state of the pair ``ab`` along ``e = (r_b - r_a)/|r_ab|``, as the gather loop
+    (the reference) uses it: ``(e_x, e_z, U_a, U_b, U*, P*)`` with ``U = u·e`` (m/s),
     :func:`riemann_star_state_split` of the current normal velocities and pressures ``p``
     (Pa) and the lagged jumps ``ΔU = (Δu_lag, Δw_lag)·e`` and ``ΔP = dp_lag``.
     ``(dx, dz) = r_a - r_b`` (m), ``inv_r = 1/|r_ab|``; ``z`` the impedances ``ρc``,
@@ -226,6 +229,38 @@ def riemann_pair_state(dx, dz, inv_r, u_a, w_a, u_b, w_b, du_lag, dw_lag, p_a, p
     u_star, p_star = riemann_star_state_split(un_a, un_b, p_a, p_b, z_a, z_b, inv_z, dp_lag,
                                               jump)
     return ex, ez, un_a, un_b, u_star, p_star
+
+
+@njit(inline="always", cache=True)
+def riemann_pair_jumps(du_n, du_jump, dp_jump, p_a, p_b, z_a, z_b, inv_z, rho_sum, limited,
+                       eta):
+    """:func:`riemann_star_state_split` written in the differences the pair loop needs:
+    ``(U_a - U*, U* - U_b, P*)``::
+
+        U_a - U* = (Z_b (U_a - U_b) - ΔP) / (Z_a + Z_b)
+        U* - U_b = (Z_a (U_a - U_b) + ΔP) / (Z_a + Z_b)
+        P*       = (Z_b P_a + Z_a P_b + Z_a Z_b ΔU) / (Z_a + Z_b)
+
+    ``du_n = U_a - U_b`` of the current state and ``du_jump = ΔU`` of the lagged one, both
+    along ``e = (r_b - r_a)/|r_ab|`` (m/s); ``dp_jump = ΔP`` (Pa, lagged); ``p`` pressures
+    (Pa), ``z`` impedances ``ρc`` and ``inv_z = 1/(Z_a + Z_b)``; ``limited`` scales ``ΔU`` by
+    :func:`riemann_dissipation_limiter` with ``rho_sum = ρ_a + ρ_b`` and ``eta``.  Equal to
+    :func:`riemann_pair_state` (to round-off, tested) without forming ``U_a``, ``U_b`` and
+    ``U*`` themselves: ``U_a - U_b = -u_ab·r_ab/|r_ab|`` is already at hand in the loop."""
+    if limited:
+        du_jump *= riemann_dissipation_limiter(du_jump, rho_sum, inv_z, eta)
+    ds_a = (z_b * du_n - dp_jump) * inv_z
+    ds_b = (z_a * du_n + dp_jump) * inv_z
+    p_star = (z_b * p_a + z_a * p_b + z_a * z_b * du_jump) * inv_z
+    return ds_a, ds_b, p_star
+
+
+@njit(inline="always", cache=True)
+def riemann_continuity_along(vol_b, rho_a, ds_a, e_dot_grad):
+    """:func:`riemann_continuity` for ``u_a - u*`` along the pair line: ``dρ_a/dt +=
+    2 ρ_a (m_b/ρ_b) (U_a - U*) e·∇_a W_ab`` with ``ds_a = U_a - U*`` (m/s) and ``e_dot_grad =
+    e·∇_a W_ab`` (1/m³); ``-F |r_ab|`` for the plain kernel."""
+    return 2.0 * rho_a * vol_b * ds_a * e_dot_grad
 
 
 @njit(inline="always", cache=True)

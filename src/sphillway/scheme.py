@@ -38,6 +38,8 @@ from .equations import (
     laminar_viscosity,
     pressure_gradient,
     riemann_continuity,
+    riemann_continuity_along,
+    riemann_pair_jumps,
     riemann_pair_state,
     riemann_pressure_gradient,
     sound_speed,
@@ -386,7 +388,7 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
 
     Same physics and the same signature, plus two trailing arguments ``acc, nchunks``: ``acc``
     is a scratch array of shape ``(nchunks, n, rows)`` with ``rows`` the returned function's
-    ``accumulator_rows`` attribute (6 to 14 with the options; 10 for the default scheme).
+    ``accumulator_rows`` attribute (6 to 13 with the options; 10 for the default scheme).
     The cell-ordered particles are cut into ``nchunks`` contiguous chunks (one per thread); a
     particle visits only the half of its stencil that follows it (the rest of its own cell, the
     next cells of its row, the rows above), so each pair is met once, its shared factors
@@ -407,7 +409,7 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
     # (SPS) and the correction moments only when used, so memory stays small per thread
     i_g = 6
     i_m = i_g + (4 if use_sps else 0)
-    rows = i_m + (4 if use_gradient_kc else 1 if use_shepard_kc else 0)
+    rows = i_m + (3 if use_gradient_kc else 1 if use_shepard_kc else 0)
 
     @njit(parallel=True, cache=True, fastmath=True, error_model="numpy")
     def interact_pairs(x, z, u, w, rho, p, mass, kind, txx, txz, tzz,
@@ -474,8 +476,7 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                 tzz_a = tzz[a]
                 l_xx = c_xx[a]
                 l_xz = c_xz[a]
-                l_zx = c_zx[a]
-                l_zz = c_zz[a]
+                l_zz = c_zz[a]  # (c_zx = c_xz: L is symmetric, see the pair term)
                 c_a = sound_speed(rho_a, rho0, c0)
                 # a's sums stay in registers; b's go to this chunk's accumulators
                 a_drho = 0.0
@@ -490,7 +491,6 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                 a_dwdz = 0.0
                 a_sxx = 0.0
                 a_sxz = 0.0
-                a_szx = 0.0
                 a_szz = 0.0
                 # the half stencil: rest of own cell, next cells of the row, rows above
                 for iz in range(iza, min(iza + reach, ncz - 1) + 1):
@@ -533,22 +533,22 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                         mgx = gx
                         mgz = gz
                         if use_gradient_kc:
+                            # M = -Σ V_b r_ab ⊗ ∇W = -Σ V_b F r_ab ⊗ r_ab is symmetric, and
+                            # so is L = M⁻¹: three moments to sum and three factors of b to load
                             t_xx = gx * dx
                             t_xz = gx * dz
-                            t_zx = gz * dx
                             t_zz = gz * dz
                             a_sxx -= v_b * t_xx
                             a_sxz -= v_b * t_xz
-                            a_szx -= v_b * t_zx
                             a_szz -= v_b * t_zz
                             acc[c, kk, i_m] -= v_a * t_xx
                             acc[c, kk, i_m + 1] -= v_a * t_xz
-                            acc[c, kk, i_m + 2] -= v_a * t_zx
-                            acc[c, kk, i_m + 3] -= v_a * t_zz
+                            acc[c, kk, i_m + 2] -= v_a * t_zz
+                            lb_xz = c_xz[b]
                             gax = l_xx * gx + l_xz * gz
-                            gaz = l_zx * gx + l_zz * gz
-                            gbx = c_xx[b] * gx + c_xz[b] * gz
-                            gbz = c_zx[b] * gx + c_zz[b] * gz
+                            gaz = l_xz * gx + l_zz * gz
+                            gbx = c_xx[b] * gx + lb_xz * gz
+                            gbz = lb_xz * gx + c_zz[b] * gz
                             mgx = 0.5 * (gax + gbx)
                             mgz = 0.5 * (gaz + gbz)
                         du = ua - u[b]
@@ -556,14 +556,28 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                         udotr = du * dx + dw * dz
                         inv_r2eta = 1.0 / (r2 + eta2)
                         if use_riemann:
-                            ex, ez, un_a, un_b, u_star, p_star = riemann_pair_state(
-                                dx, dz, 1.0 / r, ua, wa, u[b], w[b], ul_a - u_lag[b],
-                                wl_a - w_lag[b], p_a, p[b], pl_a - p_lag[b], z_a, imp[b],
+                            # the star state in jumps along e = -(dx, dz)/r: U_a - U_b is
+                            # -u_ab·r_ab/r, at hand, and the continuity needs only U_a - U*,
+                            # U* - U_b (x1.18 instead of x1.32 of the default loop's time)
+                            inv_r = 1.0 / r
+                            z_b = imp[b]
+                            s_a, s_b, p_star = riemann_pair_jumps(
+                                -udotr * inv_r,
+                                -((ul_a - u_lag[b]) * dx + (wl_a - w_lag[b]) * dz) * inv_r,
+                                pl_a - p_lag[b], p_a, p[b], z_a, z_b, 1.0 / (z_a + z_b),
                                 rho_a + rho_b, use_limiter, eta)
-                            a_drho += riemann_continuity(v_b, rho_a, (un_a - u_star) * ex,
-                                                               (un_a - u_star) * ez, gax, gaz)
-                            acc[c, kk, 0] += riemann_continuity(v_a, rho_b, (u_star - un_b) * ex,
-                                                               (u_star - un_b) * ez, gbx, gbz)
+                            if use_gradient_kc:
+                                eg_a = -(dx * gax + dz * gaz) * inv_r
+                                eg_b = -(dx * gbx + dz * gbz) * inv_r
+                            else:
+                                # e·∇W = -F r (times the kernel correction's scale): fewer
+                                # operations on the path to the density rate
+                                eg_a = -f_ab * r
+                                if use_shepard_kc:
+                                    eg_a *= scale
+                                eg_b = eg_a
+                            a_drho += riemann_continuity_along(v_b, rho_a, s_a, eg_a)
+                            acc[c, kk, 0] += riemann_continuity_along(v_a, rho_b, s_b, eg_b)
                         else:
                             a_drho += continuity(m_b, du, dw, gax, gaz)
                             acc[c, kk, 0] += continuity(m_a, du, dw, gbx, gbz)
@@ -610,14 +624,17 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                             szz = tzz_a + tzz[b]
                             fx += sxx * mgx + sxz * mgz
                             fz += sxz * mgx + szz * mgz
-                            a_dudx -= v_b * du * gax
-                            a_dudz -= v_b * du * gaz
-                            a_dwdx -= v_b * dw * gax
-                            a_dwdz -= v_b * dw * gaz
-                            acc[c, kk, i_g] -= v_a * du * gbx
-                            acc[c, kk, i_g + 1] -= v_a * du * gbz
-                            acc[c, kk, i_g + 2] -= v_a * dw * gbx
-                            acc[c, kk, i_g + 3] -= v_a * dw * gbz
+                            # the velocity gradient with the kernel gradient uncorrected: L is
+                            # one matrix per particle, so Σ V u_ab ⊗ L∇W = (Σ V u_ab ⊗ ∇W) Lᵀ
+                            # is applied once in the final pass instead of once per pair
+                            a_dudx -= v_b * du * gx
+                            a_dudz -= v_b * du * gz
+                            a_dwdx -= v_b * dw * gx
+                            a_dwdz -= v_b * dw * gz
+                            acc[c, kk, i_g] -= v_a * du * gx
+                            acc[c, kk, i_g + 1] -= v_a * du * gz
+                            acc[c, kk, i_g + 2] -= v_a * dw * gx
+                            acc[c, kk, i_g + 3] -= v_a * dw * gz
                         if fluid_a:
                             a_ax += m_b * fx
                             a_az += m_b * fz
@@ -644,8 +661,7 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                     acc[c, k, i_m] += a_sxx
                 if use_gradient_kc:
                     acc[c, k, i_m + 1] += a_sxz
-                    acc[c, k, i_m + 2] += a_szx
-                    acc[c, k, i_m + 3] += a_szz
+                    acc[c, k, i_m + 2] += a_szz
                 acc[c, k, 5] = max(acc[c, k, 5], a_cv)
         # sum the chunks in a fixed order and finish each particle
         for k in prange(n):
@@ -662,7 +678,6 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
             dwdz = 0.0
             s_xx = vol[a] * w_self if use_shepard_kc else 0.0
             s_xz = 0.0
-            s_zx = 0.0
             s_zz = 0.0
             for c in range(nchunks):
                 if k < reach_lo[c] or k >= reach_hi[c]:
@@ -682,8 +697,7 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                     s_xx += acc[c, k, i_m]
                 if use_gradient_kc:
                     s_xz += acc[c, k, i_m + 1]
-                    s_zx += acc[c, k, i_m + 2]
-                    s_zz += acc[c, k, i_m + 3]
+                    s_zz += acc[c, k, i_m + 2]
             drho[a] = d_rho
             cv[a] = cv_a
             if use_shepard_kc:
@@ -691,7 +705,7 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
             if use_gradient_kc:
                 m_xx[a] = s_xx
                 m_xz[a] = s_xz
-                m_zx[a] = s_zx
+                m_zx[a] = s_xz  # symmetric (see the pair term)
                 m_zz[a] = s_zz
             if kind[a] != _WALL:
                 ax[a] = acc_x + gx_body
@@ -699,6 +713,12 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                 xu[a] = xs_u
                 xw[a] = xs_w
                 if use_sps:
+                    if use_gradient_kc:  # (see the pair term; L symmetric)
+                        g_xx = c_xx[a]
+                        g_xz = c_xz[a]
+                        g_zz = c_zz[a]
+                        dudx, dudz = g_xx * dudx + g_xz * dudz, g_xz * dudx + g_zz * dudz
+                        dwdx, dwdz = g_xx * dwdx + g_xz * dwdz, g_xz * dwdx + g_zz * dwdz
                     t1, t2, t3 = sps_stress(dudx, dudz, dwdx, dwdz, rho[a], dl, cs, ci)
                     txx_new[a] = t1
                     txz_new[a] = t2

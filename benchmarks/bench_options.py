@@ -20,6 +20,9 @@ adds time, so the fastest round is the closest to the code's own cost).
     python benchmarks/bench_options.py --threads 1 --rounds 7 --only kernel_correction=gradient \
         density_filter=riemann
 
+``--loop-only`` (with ``--rounds``) times ``--steps`` calls of each variant's neighbour loop
+on one fixed state instead of whole steps: the part the options change, with less scatter.
+
 Writes JSON (default benchmarks/results/bench_options.json) and prints a table.
 """
 
@@ -90,6 +93,31 @@ def timed_steps(sim, steps):
     return time.perf_counter() - t
 
 
+def captured_loop(sim):
+    """``sim``'s compiled neighbour loop and the arguments of its call in one more step, to
+    be called again on that fixed state (its outputs are scratch arrays)."""
+    loop, got = sim._interact, {}
+
+    def record(*args):
+        got["args"] = args
+        return loop(*args)
+
+    record.accumulator_rows = getattr(loop, "accumulator_rows", None)
+    sim._interact = record
+    sim.step()
+    sim._interact = loop
+    return loop, got["args"]
+
+
+def timed_loop(loop_and_args, calls):
+    """Wall time (s) of ``calls`` calls of a :func:`captured_loop`."""
+    loop, args = loop_and_args
+    t = time.perf_counter()
+    for _ in range(calls):
+        loop(*args)
+    return time.perf_counter() - t
+
+
 def time_variant(physics, dx, steps, lattice="cartesian", loop="pairs"):
     sim, compile_s = prepared(physics, dx, lattice, loop)
     el = timed_steps(sim, steps)
@@ -98,23 +126,29 @@ def time_variant(physics, dx, steps, lattice="cartesian", loop="pairs"):
             "ns_per_particle_step": el / (steps * n) * 1e9}
 
 
-def time_rounds(rows, dx, steps, rounds):
+def time_rounds(rows, dx, steps, rounds, loop_only=False):
     """Interleaved timing: every variant built first, then ``rounds`` rounds of ``steps``
     steps each, in a rotated order; returns ``{name: result}`` with the per-round ns per
-    particle-step and the median of the per-round ratios to the first row (the default)."""
+    particle-step and the median of the per-round ratios to the first row (the default).
+    ``loop_only``: time ``steps`` calls of the neighbour loop alone on a fixed state
+    (:func:`captured_loop`) instead of whole steps: the part the options change, without
+    the cell list, integrator and time step around it."""
     import statistics
 
-    sims = {}
+    sims, loops = {}, {}
     for name, physics in rows:
         physics, lattice, loop = split_options(physics)
         sims[name] = (physics, *prepared(physics, dx, lattice, loop))
+        if loop_only:
+            loops[name] = captured_loop(sims[name][1])
     names = [name for name, _ in rows]
     ns = {name: [] for name in names}
     for k in range(rounds):
         for name in names[k % len(names):] + names[:k % len(names)]:
             sim = sims[name][1]
             n = sim.particles.n  # before the steps: the dam break keeps its count
-            ns[name].append(timed_steps(sim, steps) / (steps * n) * 1e9)
+            el = timed_loop(loops[name], steps) if loop_only else timed_steps(sim, steps)
+            ns[name].append(el / (steps * n) * 1e9)
     base = names[0]
     out = {}
     for name in names:
@@ -140,6 +174,9 @@ def main():
     ap.add_argument("--rounds", type=int, default=1,
                     help="interleaved rounds (> 1: build every variant first, then time "
                          "them in turn; ratios are per-round medians)")
+    ap.add_argument("--loop-only", action="store_true",
+                    help="with --rounds: time the neighbour loop alone on a fixed state "
+                         "(--steps calls) instead of whole steps")
     ap.add_argument("--only", nargs="+", default=None, metavar="VARIANT",
                     help="time only these variants (the base 'none' always runs first)")
     args = ap.parse_args()
@@ -157,13 +194,17 @@ def main():
         if unknown:
             ap.error(f"unknown variant(s) {unknown}; allowed: {[n for n, _ in rows]}")
         rows = [r for r in rows if r[0] == "none" or r[0] in args.only]
+    if args.loop_only and args.rounds <= 1:
+        ap.error("--loop-only needs --rounds R with R > 1")
     if args.rounds > 1:
         out["rounds"] = args.rounds
-        out["variants"] = time_rounds(rows, dx, args.steps, args.rounds)
+        out["timed"] = "neighbour loop" if args.loop_only else "steps"
+        out["variants"] = time_rounds(rows, dx, args.steps, args.rounds, args.loop_only)
+        unit = "ns/particle-loop" if args.loop_only else "ns/particle-step"
         for name, r in out["variants"].items():
             lo, hi = r["relative_to_default_range"]
             print(f"{name:38s} {r['particles']:>7d} particles  {r['ns_per_particle_step']:7.1f} "
-                  f"ns/particle-step (median)  x{r['relative_to_default']:.3f} "
+                  f"{unit} (median)  x{r['relative_to_default']:.3f} "
                   f"(rounds x{lo:.3f} ... x{hi:.3f}; fastest rounds x"
                   f"{r['relative_to_default_fastest']:.3f})", flush=True)
     else:

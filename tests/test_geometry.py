@@ -276,3 +276,71 @@ def test_step_count_tolerance():
     assert len(layout_of("stepped_spillway", ok).hydraulic["step_edges"]) == 4
     with pytest.raises(CaseError, match="geometry.step_height"):
         layout_of("stepped_spillway", dict(SPILLWAY, step_height=0.04 * (1 + 1e-8)))
+
+
+def _distance_to_polyline(x, z, poly):
+    """Brute force: distance (m) of each point to the nearest point of the polyline."""
+    v = np.asarray(poly, float)
+    best = np.full(len(x), np.inf)
+    for a, b in zip(v[:-1], v[1:]):
+        t = b - a
+        s = np.clip(((x - a[0]) * t[0] + (z - a[1]) * t[1]) / (t @ t), 0.0, 1.0)
+        best = np.minimum(best, np.hypot(x - a[0] - s * t[0], z - a[1] - s * t[1]))
+    return best
+
+
+@pytest.mark.parametrize("name", ["weir_sharp", "spillway_horizontal", "spillway_inclined"])
+def test_repulsive_row_convex_corners(name):
+    """The repulsive row lies ``offset`` from its wall line (brute-force distance to the
+    polyline, 1e-12 m) away from the vertices.  Behind a convex corner the ``"mitre"`` row
+    has its particle at offset/cos(θ/2) from the vertex (sqrt(2) offset at the weir's right
+    angles) and ``"sharp"`` moves it, and only it, onto the bisector at ``offset`` from the
+    vertex; normals unchanged."""
+    from sphillway.geometry import offset_polyline, repulsive_row
+    from sphillway.geometry.walls import convex_vertices
+
+    lay = layout_of(*GEOMETRIES[name])
+    offset = 0.75 * DX
+    for poly in lay.walls:
+        v = np.asarray(poly, float)
+        sharp = repulsive_row([poly], offset, DX)
+        mitre = repulsive_row([poly], offset, DX, "mitre")
+        moved = (np.abs(sharp.x - mitre.x) + np.abs(sharp.z - mitre.z)) > 0
+        corners = convex_vertices(poly)
+        assert moved.sum() == len(corners)
+        assert np.array_equal(sharp.nx, mitre.nx) and np.array_equal(sharp.nz, mitre.nz)
+        line = offset_polyline(poly, -offset)
+        at_vertex = np.zeros(len(mitre.x), bool)
+        for lx, lz in line[1:-1]:
+            at_vertex |= np.hypot(mitre.x - lx, mitre.z - lz) < 1e-12
+        d = _distance_to_polyline(mitre.x, mitre.z, poly)
+        assert np.abs(d[~at_vertex] - offset).max() < 1e-12
+        for i in corners:
+            k_sharp = np.argmin(np.hypot(sharp.x - v[i, 0], sharp.z - v[i, 1]))
+            assert moved[k_sharp]
+            assert abs(np.hypot(sharp.x[k_sharp] - v[i, 0], sharp.z[k_sharp] - v[i, 1])
+                       - offset) < 1e-12
+            t0, t1 = v[i] - v[i - 1], v[i + 1] - v[i]
+            cos_half = math.cos(0.5 * math.acos(t0 @ t1 / np.hypot(*t0) / np.hypot(*t1)))
+            assert abs(np.hypot(mitre.x[k_sharp] - v[i, 0], mitre.z[k_sharp] - v[i, 1])
+                       - offset / cos_half) < 1e-12
+        if name == "weir_sharp":
+            assert len(corners) == 2  # the crest's upstream and downstream corners
+
+
+def test_repulsive_row_mitre_is_the_offset_polyline_sampled():
+    """``"mitre"`` is exactly the row of the first fifteen sessions (sampled mitred offset)."""
+    from sphillway.geometry import offset_polyline, repulsive_row
+
+    lay = layout_of(*GEOMETRIES["weir_round"])
+    old = repulsive_wall([offset_polyline(w, -0.75 * DX) for w in lay.walls], DX)
+    new = repulsive_row(lay.walls, 0.75 * DX, DX, "mitre")
+    for f in ("x", "z", "nx", "nz", "spacing"):
+        assert np.array_equal(getattr(old, f), getattr(new, f))
+
+
+def test_convex_corners_key_checked():
+    with pytest.raises(CaseError, match="physics.convex_corners"):
+        Case.from_dict({"case": {"kind": "hager_schwalt_1994"}, "particles": {"dx": DX},
+                        "physics": {"convex_corners": "round"},
+                        "run": {"t_end": 1.0, "output_interval": 0.1}})

@@ -171,6 +171,11 @@ SCHEMA: dict[str, dict[str, Key]] = {
                                   "0 = hydraulically smooth"),
         "wall_spacing": Key(0.0, float, lo=0.0,
                             doc="repulsive wall particle spacing Δb (m); 0 = dx"),
+        "convex_corners": Key("sharp", str, choices=("sharp", "mitre"),
+                              doc="repulsive row at a convex corner (crest corner, step "
+                                  "edge): its particle at the row's distance from the vertex "
+                                  "(sharp) or at the mitre of the offset lines, 1.4 times as "
+                                  "far at a right angle (mitre: the corner acts rounded)"),
     },
     "run": {
         "t_end": Key(None, float, **_POS, doc="simulated end time (s)"),

@@ -31,8 +31,7 @@ from .constants import RHO0, SPS_CI, SPS_CS, TAIT_GAMMA
 from .corrections import (FILTER_PASSES, LOOP_DENSITY_TERMS, gradient_correction_factors,
                           kernel_correction_factors, make_density_filter)
 from .equations import tait_pressure
-from .geometry import (Layout, build_layout, dynamic_wall_rows, mdbc_wall_rows, offset_polyline,
-                       repulsive_wall)
+from .geometry import Layout, build_layout, dynamic_wall_rows, mdbc_wall_rows, repulsive_row
 from .integrators import INTEGRATORS
 from .io import OutputWriter
 from .neighbours import build_cell_list, cell_size, occupied_neighbourhood
@@ -111,8 +110,8 @@ class Simulation:
         db = ph["wall_spacing"] or dx
         # The repulsive row sits REPULSIVE_ROW_OFFSET·dx behind the wall line; the same row
         # serves as leak markers for every wall model.
-        self.markers = repulsive_wall(
-            [offset_polyline(w, -REPULSIVE_ROW_OFFSET * dx) for w in lay.walls], db)
+        self.markers = repulsive_row(lay.walls, REPULSIVE_ROW_OFFSET * dx, db,
+                                     ph["convex_corners"])
         if ph["boundary"] == "repulsive":
             self.walls = self.markers
         else:

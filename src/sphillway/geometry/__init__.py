@@ -16,13 +16,13 @@ from .layout import Layout, dimension
 from .presets import PRESETS
 from .spillway import SPILLWAY_SCHEMA, stepped_spillway
 from .tanks import dam_break, still_tank
-from .walls import (dynamic_wall_rows, mdbc_wall_rows, offset_polyline, repulsive_wall,
-                    sample_polyline)
+from .walls import (dynamic_wall_rows, mdbc_wall_rows, offset_polyline, repulsive_row,
+                    repulsive_wall, sample_polyline)
 from .weir import WEIR_SCHEMA, broad_crested_weir
 
 __all__ = ["Layout", "GEOMETRY_KINDS", "GeometryKind", "geometry_schema", "build_layout",
            "still_tank", "dam_break", "sample_polyline", "offset_polyline", "repulsive_wall",
-           "dynamic_wall_rows", "mdbc_wall_rows", "fill_polygon", "lattice_points",
+           "repulsive_row", "dynamic_wall_rows", "mdbc_wall_rows", "fill_polygon", "lattice_points",
            "broad_crested_weir", "stepped_spillway", "channel", "dimension", "PRESETS"]
 
 _POS = dict(lo=0.0, lo_open=True)

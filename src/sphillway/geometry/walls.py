@@ -10,8 +10,11 @@ import numpy as np
 
 from ..boundaries import WallParticles
 
-__all__ = ["sample_polyline", "offset_polyline", "repulsive_wall", "dynamic_wall_rows",
-           "mdbc_wall_rows"]
+__all__ = ["sample_polyline", "offset_polyline", "repulsive_wall", "repulsive_row",
+           "convex_vertices", "dynamic_wall_rows", "mdbc_wall_rows"]
+
+#: how the repulsive row turns a convex corner (see :func:`repulsive_row`)
+CONVEX_CORNERS = ("sharp", "mitre")
 
 
 def _segment_frames(vertices):
@@ -76,6 +79,61 @@ def offset_polyline(vertices, distance: float) -> np.ndarray:
 def repulsive_wall(polylines, spacing: float) -> WallParticles:
     """One row of repulsive wall particles along every polyline."""
     rows = [sample_polyline(p, spacing) for p in polylines]
+    return _concat(rows)
+
+
+def convex_vertices(vertices) -> np.ndarray:
+    """Indices of the interior vertices of a polyline where the wall is convex, seen from the
+    fluid (a right turn when walking with the fluid on the left: a weir's crest corners, a
+    step edge)."""
+    _, _, t, _ = _segment_frames(vertices)
+    cross = t[:-1, 0] * t[1:, 1] - t[:-1, 1] * t[1:, 0]
+    return np.flatnonzero(cross < -1e-9) + 1
+
+
+def repulsive_row(polylines, offset: float, spacing: float,
+                  convex_corners: str = "sharp") -> WallParticles:
+    """The repulsive wall row: one row of particles ``offset`` (m, > 0) behind every wall
+    polyline, spaced about ``spacing`` (m), normals into the fluid.
+
+    The row is the mitred offset polyline (:func:`offset_polyline`), sampled.  Behind a
+    convex corner (crest corner, step edge) of angle θ between the two segments' directions
+    the mitre lies ``offset`` from both wall lines but ``offset/cos(θ/2)`` from the vertex
+    (1.41 ``offset`` at a right angle).  The fluid keeps about ``dx/2 + offset`` from every
+    row particle, so with the mitre it sees the corner rounded, with a radius of about
+    ``offset`` (3.75 mm at dx = 0.005 m).  ``convex_corners = "sharp"`` (default) moves the
+    particle at each convex vertex onto the bisector at ``offset`` from the vertex, so that
+    the fluid comes as near the corner point as it comes to a flat wall; the price is a lip
+    of ``(1 - cos(θ/2)) offset`` (0.22 dx at a right angle) by which the corner then stands
+    out, instead of a rounding inside it.  ``"mitre"`` keeps the row of the first fifteen
+    sessions.
+
+    Why it matters: the weir's discharge is set by the flow's separation at its sharp
+    upstream corner.  At dx = 0.005 m, moving the two crest-corner particles by 1.1 mm took
+    the Hager & Schwalt discharge error from +4.4 % to -2.7 % at H_o = 0.0607 m and from
+    +4.7 % to +0.8 % at 0.1392 m; a real 5 mm rounding put it at +8.6 % (docs/validation.md,
+    "Sharp corners").
+    """
+    if convex_corners not in CONVEX_CORNERS:
+        raise ValueError(f"convex_corners must be one of {CONVEX_CORNERS}, "
+                         f"got {convex_corners!r}")
+    if offset <= 0.0:
+        raise ValueError(f"offset must be > 0 (m), got {offset}")
+    rows = []
+    for poly in polylines:
+        line = offset_polyline(poly, -offset)
+        row = sample_polyline(line, spacing)
+        if convex_corners == "sharp":
+            v, _, _, n = _segment_frames(poly)
+            x, z = row.x.copy(), row.z.copy()
+            for i in convex_vertices(v):
+                # the vertex of the offset line is a row particle (sample_polyline keeps
+                # every vertex)
+                k = int(np.argmin((x - line[i, 0]) ** 2 + (z - line[i, 1]) ** 2))
+                m = n[i - 1] + n[i]
+                x[k], z[k] = v[i] - offset * m / np.linalg.norm(m)
+            row = WallParticles(x, z, row.nx, row.nz, row.spacing)
+        rows.append(row)
     return _concat(rows)
 
 

@@ -15,7 +15,11 @@ on two threads (docs/validation.md, "The wall function"): with the wall function
 +6.1, +6.4, +6.2, +6.3 % with machine code compiled in the test's process, +1.8, +7.9, +6.2,
 +6.9, +6.5, +5.9 % with the same code loaded from Numba's cache (the two differ at round-off,
 which the flow amplifies).  Free-slip, H_o = 0.0844 m gave +8.0 % (CI, a fresh compile) and
-+5.9 % (cached): that head sits at the band's edge either way.
++5.9 % (cached): that head sat at the band's edge either way.
+
+Sixteenth session: the repulsive row draws the crest's sharp corners sharp
+(``physics.convex_corners = "sharp"``; docs/validation.md, "Sharp corners"), and the six
+heads read -5.0, -1.0, -1.8, +0.3, +0.6, +0.4 % (one thread), 3-7 points inside the band.
 """
 
 import math

@@ -22,8 +22,9 @@ from .weir import WEIR_SCHEMA, broad_crested_weir
 
 __all__ = ["Layout", "GEOMETRY_KINDS", "GeometryKind", "geometry_schema", "build_layout",
            "still_tank", "dam_break", "sample_polyline", "offset_polyline", "repulsive_wall",
-           "repulsive_row", "dynamic_wall_rows", "mdbc_wall_rows", "fill_polygon", "lattice_points",
-           "broad_crested_weir", "stepped_spillway", "channel", "dimension", "PRESETS"]
+           "repulsive_row", "dynamic_wall_rows", "mdbc_wall_rows", "fill_polygon",
+           "lattice_points", "broad_crested_weir", "stepped_spillway", "channel", "dimension",
+           "PRESETS"]
 
 _POS = dict(lo=0.0, lo_open=True)
 

@@ -278,24 +278,13 @@ def test_step_count_tolerance():
         layout_of("stepped_spillway", dict(SPILLWAY, step_height=0.04 * (1 + 1e-8)))
 
 
-def _distance_to_polyline(x, z, poly):
-    """Brute force: distance (m) of each point to the nearest point of the polyline."""
-    v = np.asarray(poly, float)
-    best = np.full(len(x), np.inf)
-    for a, b in zip(v[:-1], v[1:]):
-        t = b - a
-        s = np.clip(((x - a[0]) * t[0] + (z - a[1]) * t[1]) / (t @ t), 0.0, 1.0)
-        best = np.minimum(best, np.hypot(x - a[0] - s * t[0], z - a[1] - s * t[1]))
-    return best
-
-
 @pytest.mark.parametrize("name", ["weir_sharp", "spillway_horizontal", "spillway_inclined"])
 def test_repulsive_row_convex_corners(name):
     """The repulsive row lies ``offset`` from its wall line (brute-force distance to the
-    polyline, 1e-12 m) away from the vertices.  Behind a convex corner the ``"mitre"`` row
-    has its particle at offset/cos(θ/2) from the vertex (sqrt(2) offset at the weir's right
-    angles) and ``"sharp"`` moves it, and only it, onto the bisector at ``offset`` from the
-    vertex; normals unchanged."""
+    polyline, :func:`distance_to_polyline`, 1e-12 m) away from the vertices.  Behind a
+    convex corner the ``"mitre"`` row has its particle at offset/cos(θ/2) from the vertex
+    (sqrt(2) offset at the weir's right angles) and ``"sharp"`` moves it, and only it, onto
+    the bisector at ``offset`` from the vertex; normals unchanged."""
     from sphillway.geometry import offset_polyline, repulsive_row
     from sphillway.geometry.walls import convex_vertices
 
@@ -313,7 +302,7 @@ def test_repulsive_row_convex_corners(name):
         at_vertex = np.zeros(len(mitre.x), bool)
         for lx, lz in line[1:-1]:
             at_vertex |= np.hypot(mitre.x - lx, mitre.z - lz) < 1e-12
-        d = _distance_to_polyline(mitre.x, mitre.z, poly)
+        d = distance_to_polyline(mitre.x, mitre.z, v)
         assert np.abs(d[~at_vertex] - offset).max() < 1e-12
         for i in corners:
             k_sharp = np.argmin(np.hypot(sharp.x - v[i, 0], sharp.z - v[i, 1]))

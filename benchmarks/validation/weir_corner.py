@@ -23,25 +23,21 @@ import math
 import time
 from pathlib import Path
 
-from sphillway.case import Case
 from sphillway.validation import hager_schwalt as hs
-from sphillway.validation.common import jsonable, run_steady, write_csv, write_json
+from sphillway.validation.common import jsonable, write_csv, write_json
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def corner_case(H_o, dx, variant, path, threads):
-    """The weir case of ``hager_schwalt.weir_case`` with the corner ``variant``."""
-    d = hs.weir_case(H_o, dx, path=path, threads=threads).to_dict()
+def corner_keys(variant):
+    """``(physics, geometry)`` keys of the corner ``variant``, laid over
+    ``hager_schwalt.weir_case``."""
     if variant in ("sharp", "mitre"):
-        d["physics"]["convex_corners"] = variant
-    elif variant.startswith("round:"):
-        d["physics"]["convex_corners"] = "sharp"
-        d["geometry"]["upstream_corner"] = "round"
-        d["geometry"]["corner_radius"] = float(variant.split(":", 1)[1])
-    else:
-        raise SystemExit(f"--variants: {variant!r} is not sharp, mitre or round:R")
-    return Case.from_dict(d)
+        return {"convex_corners": variant}, {}
+    if variant.startswith("round:"):
+        return ({"convex_corners": "sharp"},
+                {"upstream_corner": "round", "corner_radius": float(variant.split(":", 1)[1])})
+    raise SystemExit(f"--variants: {variant!r} is not sharp, mitre or round:R")
 
 
 def main(argv=None):
@@ -58,13 +54,10 @@ def main(argv=None):
     rows = json.loads(jpath.read_text())["runs"] if jpath.exists() else []
     for variant in args.variants:
         name = f"weir_corner_H{args.head:.4f}_dx{args.dx:g}_{variant.replace(':', '')}"
-        h5 = out / "runs" / f"{name}.h5"
-        case = corner_case(args.head, args.dx, variant, h5, args.threads)
+        physics, geometry = corner_keys(variant)
         t0 = time.perf_counter()
-        res = run_steady(case, h5, lambda p, t: hs.analyse_weir(
-            p, t, upstream_x=hs.upstream_section(args.head)),
-            {"name": name, "H_o_exp": args.head, "dx": args.dx, "variant": variant},
-            hs.STEADY_DEFAULTS["window"])
+        res = hs.run_weir(args.head, args.dx, out / "runs", name=name, threads=args.threads,
+                          physics=physics, geometry=geometry)
         row = {"dx_m": args.dx, "H_o_exp_m": args.head, "variant": variant,
                "H_o_sim_m": res.get("H_o", math.nan), "q_sim_m2s": res.get("q", math.nan),
                "error_pct": 100 * res.get("error", math.nan),

@@ -152,14 +152,15 @@ def upstream_section(H_o):
 def weir_case(H_o, dx, scheme=WEIR_SCHEME, *, control=None, t_end=None,
               output_interval=None, reach_length=None, downstream_length=None,
               outlet_reach=None, coef_c=10.0, threads=0, path="weir.h5",
-              physics=None) -> Case:
+              physics=None, geometry=None) -> Case:
     """Steady-run case for Hager & Schwalt's head ``H_o`` (m): the buffer held at the level
     ``h_o`` (:func:`approach_level`) above the crest (``control = "level"``), or injecting
     ``q_exp(H_o)`` with its surface there (``"discharge"``); the reach starts at rest at
     ``h_o``.
 
     ``scheme`` a name of :data:`~sphillway.validation.common.SCHEMES` or an options dict;
-    ``physics`` extra ``[physics]`` keys on top.  ``downstream_length`` (m) of the floor past
+    ``physics`` and ``geometry`` extra ``[physics]`` / ``[geometry]`` keys on top (e.g. a
+    rounded upstream corner).  ``downstream_length`` (m) of the floor past
     the weir, by default short (0.05 m), and ``outlet_reach`` 0.45 m: the nappe leaves past
     the floor's end, falls freely and is deleted 2h below the floor or 0.45 m past its end,
     instead of hitting the floor (the downstream flow does not act on a free overfall).
@@ -184,7 +185,8 @@ def weir_case(H_o, dx, scheme=WEIR_SCHEME, *, control=None, t_end=None,
                      "reach_length": reach_length or default_reach(H_o),
                      **inflow, "initial_head": h_o,
                      "downstream_length": downstream_length or d["downstream_length"],
-                     "outlet_reach": d["outlet_reach"] if outlet_reach is None else outlet_reach},
+                     "outlet_reach": d["outlet_reach"] if outlet_reach is None else outlet_reach,
+                     **(geometry or {})},
         "particles": {"dx": dx, **opts["particles"]},
         "physics": phys,
         "run": {"t_end": t_end or d["t_end"],

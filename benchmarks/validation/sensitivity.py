@@ -90,8 +90,6 @@ def plot(path, heads, schemes, results, study) -> None:
                 ax.text(0, i - 0.2, f" stopped at {t:.2f} s", va="center", fontsize=7)
             elif ok:
                 ax.barh(i - 0.2, 100 * e, height=0.38, color="C0")
-        ax.barh([], [], color="0.6", label="2013 study (dx = 0.0075 m)")
-        ax.barh([], [], color="C0", label="sphillway")
         ax.axvline(0, color="k", lw=0.8)
         for b in (-3, 3):
             ax.axvline(b, color="k", lw=0.5, ls=":")
@@ -101,7 +99,11 @@ def plot(path, heads, schemes, results, study) -> None:
     axes[0][0].set_yticks(y)
     axes[0][0].set_yticklabels(schemes, fontsize=8)
     axes[0][0].invert_yaxis()
-    axes[0][0].legend(fontsize=7, loc="lower left")
+    # explicit patches: an empty barh() gives a legend entry without its colour
+    from matplotlib.patches import Patch
+    axes[0][0].legend(handles=[Patch(color="0.6", label="2013 study (dx = 0.0075 m)"),
+                               Patch(color="C0", label="sphillway")],
+                      fontsize=7, loc="lower left")
     fig.suptitle("Hager & Schwalt weir: discharge error by numerical scheme "
                  "(dotted: the 3 % target)", fontsize=10)
     fig.tight_layout()

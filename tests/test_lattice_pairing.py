@@ -1,0 +1,54 @@
+"""The pairing instability in water at rest (docs/numerics.md, "The pairing instability").
+
+Reference: the initial Cartesian lattice, on which every fluid particle's nearest fluid
+neighbour is exactly 1 dx away; particles placed at random with the same density would have a
+median nearest-neighbour distance of sqrt(ln 2 / pi) dx = 0.47 dx.  The B-spline kernels pair
+particles off when their neighbour number is large, the Wendland kernels do not (Dehnen & Aly
+2012, MNRAS 425).  Measured over 2 s for every kernel by ``benchmarks/lattice_pairing.py``.
+
+Asserted after 1 s in a still tank (1.0 m x 0.5 m, dx = 0.02 m, repulsive walls):
+- the Wendland kernel at h = 1.3 dx keeps the lattice: median above 0.9 dx, under 2 % of
+  the particles closer than 0.5 dx to a neighbour (measured: 0.94 dx, 1 %);
+- the cubic spline at h = 1.3 dx (the default of SPEC) pairs: median below 0.75 dx
+  (measured: 0.58 dx), which is why the documentation recommends the Wendland kernel for
+  long runs.
+"""
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+import sphillway
+
+DX = 0.02
+
+
+def nearest_neighbour_after(physics, t_end=1.0):
+    case = sphillway.Case.from_dict({
+        "case": {"kind": "still_tank"},
+        "geometry": {"length": 1.0, "depth": 0.5, "height": 0.7},
+        "particles": {"dx": DX},
+        "physics": physics,
+        "run": {"t_end": t_end, "output_interval": t_end},
+    })
+    sim = sphillway.Simulation(case)
+    sim.run(progress=False)
+    p = sim.particles
+    fluid = p.kind == 0
+    xy = np.c_[p.x[fluid], p.z[fluid]]
+    return cKDTree(xy).query(xy, k=2)[0][:, 1] / DX
+
+
+@pytest.mark.parametrize("physics", [{"kernel": "wendland"},
+                                     {"kernel": "wendland", "density_filter": "delta_fourtakas",
+                                      "xsph": 0.0}],
+                         ids=["wendland", "wendland+delta_fourtakas"])
+def test_wendland_keeps_the_lattice(physics):
+    d = nearest_neighbour_after(physics)
+    assert np.median(d) > 0.9
+    assert (d < 0.5).mean() < 0.02
+
+
+def test_cubic_spline_pairs_at_h_1_3_dx():
+    d = nearest_neighbour_after({})
+    assert np.median(d) < 0.75

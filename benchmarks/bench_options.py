@@ -65,6 +65,7 @@ VARIANTS = {
     "boundary=mdbc": {"boundary": "mdbc"},
     "lattice=staggered": {"lattice": "staggered"},
     "wall_function=log_law": {"wall_function": "log_law"},
+    "kernel=wendland": {"kernel": "wendland"},
     "kernel+riemann (the study's choice)": {"kernel_correction": "kernel",
                                             "density_filter": "riemann"},
     "density_filter=riemann, riemann_limiter": {"density_filter": "riemann",

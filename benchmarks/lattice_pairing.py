@@ -21,9 +21,9 @@ import time
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 import sphillway
+from sphillway.analysis import lattice_order
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -44,11 +44,8 @@ CONFIGS = [
 def nearest_neighbour(sim, dx):
     """Median, 10th percentile and fraction below 0.5 dx of the nearest-fluid-neighbour
     distance (in dx) of the fluid particles."""
-    p = sim.particles
-    fluid = p.kind == 0
-    xy = np.c_[p.x[fluid], p.z[fluid]]
-    d = cKDTree(xy).query(xy, k=2)[0][:, 1] / dx
-    return float(np.median(d)), float(np.percentile(d, 10)), float((d < 0.5).mean())
+    r = lattice_order(sim.particles, dx)
+    return r["median"], r["p10"], r["paired_fraction"]
 
 
 def run(physics, dx=0.02, t_end=2.0, every=0.25, threads=1):

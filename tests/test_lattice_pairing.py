@@ -16,9 +16,9 @@ Asserted after 1 s in a still tank (1.0 m x 0.5 m, dx = 0.02 m, repulsive walls)
 
 import numpy as np
 import pytest
-from scipy.spatial import cKDTree
 
 import sphillway
+from sphillway.analysis import lattice_order
 
 DX = 0.02
 
@@ -33,10 +33,7 @@ def nearest_neighbour_after(physics, t_end=1.0):
     })
     sim = sphillway.Simulation(case)
     sim.run(progress=False)
-    p = sim.particles
-    fluid = p.kind == 0
-    xy = np.c_[p.x[fluid], p.z[fluid]]
-    return cKDTree(xy).query(xy, k=2)[0][:, 1] / DX
+    return lattice_order(sim.particles, DX)["distance"]
 
 
 @pytest.mark.parametrize("physics", [{"kernel": "wendland"},

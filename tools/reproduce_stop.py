@@ -26,9 +26,9 @@ import time
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from sphillway import Case, Simulation
+from sphillway.analysis import lattice_order
 from sphillway.simulation import SimulationError
 from sphillway.sweep import load_sweep
 
@@ -91,12 +91,9 @@ def main(argv=None) -> int:
                         for k in ("id", "x", "z", "u", "w", "rho", "p", "kind")}})
 
     def record_clumps(s):
-        pa, n = s.particles, s.particles.n
-        fl = pa.kind[:n] == 0
-        pts = np.column_stack([pa.x[:n][fl], pa.z[:n][fl]])
-        d = cKDTree(pts).query(pts, k=2)[0][:, 1]
-        clumps.append((s.time, float(d.min()) / dx, int((d < 0.3 * dx).sum()),
-                       int(fl.sum())))
+        r = lattice_order(s.particles, dx)
+        clumps.append((s.time, r["min"], int((r["distance"] < 0.3).sum()),
+                       int(r["distance"].size)))
 
     sim.add_callback(record_near, 0.0005)
     sim.add_callback(record_clumps, 0.1)

@@ -4,7 +4,8 @@ Modules: :mod:`.geometry` (``HydraulicGeometry``, the ``geometry`` JSON), :mod:`
 (reading output files), :mod:`.interpolation` (kernel/MLS interpolation, time averaging),
 :mod:`.sections` (depths, discharge, critical section, upstream head), :mod:`.profiles`
 (boundary layer, power law, inception point, energy), :mod:`.pressure` (Oger wall pressure,
-step faces, cavitation) and :mod:`.report` (``analyze_file``).
+step faces, cavitation), :mod:`.spacing` (nearest-neighbour distances, the pairing
+instability) and :mod:`.report` (``analyze_file``).
 """
 
 from .frames import Frame, SimulationOutput, read_output, select_frames
@@ -17,6 +18,7 @@ from .profiles import (boundary_layer_thickness, energy_coefficient, energy_loss
 from .report import add_analyze_arguments, analyze_file, run_analyze
 from .sections import (Section, SectionProfile, colour_depth, crest_free_surface,
                        critical_section, highest_particle_depth, sample_section, upstream_head)
+from .spacing import lattice_order, nearest_neighbour_distance
 
 __all__ = [
     "Frame", "SimulationOutput", "read_output", "select_frames", "HydraulicGeometry",
@@ -27,5 +29,6 @@ __all__ = [
     "energy_loss_slope", "step_edge_analysis",
     "oger_pressure", "wall_pressure", "step_faces", "step_face_pressures",
     "minimum_cavitation_index", "cavitation_limit_discharge",
+    "nearest_neighbour_distance", "lattice_order",
     "analyze_file", "add_analyze_arguments", "run_analyze",
 ]

@@ -4,8 +4,7 @@ References: the critical depth ``h_c = (q²/g)^(1/3)`` and Meireles & Matos's in
 point ``L_i/K_s = 5.25 F*^0.95``, ``d_i/K_s = 0.28 F*^0.68`` (``data/meireles_matos_2009.csv``;
 SPEC §4), evaluated at the simulated crest discharge (the inflow reach holds a level, so the
 discharge follows from the flow; it lands within a few per cent of the measured one, checked
-below).  Each run at dx = 0.01 m: 8 s, averaged over the last 4 s; at dx = 0.005 m the
-benchmark's 6 s and 2 s (``sphillway.validation.meireles_matos``, ``STEADY_DEFAULTS``).
+below).  Each run: 6 s, averaged over the last 2 s (``sphillway.validation.meireles_matos``).
 
 Budget (tests/validation must stay under 20 minutes on 2 cores, the weir tests included):
 dx = 0.01 m at the two ends of the range, h_c/h_s = 1.27 and 1.74 (the four discharges are
@@ -17,13 +16,19 @@ Measured with the validation scheme (XSPH off, dx = 0.01 m): critical depth at 1
 2 s windows -4.2 % (2 threads), -5.4 % (one thread), -5.1 % (2 threads, another build;
 docs/validation.md); the 1.27 band is met by less than a point, and one run's successive
 2 s windows spread over -4.1 ... -4.6 %.  Over 4 s (nineteenth session, 4-8 s of 8 s):
--4.2 % (2 threads) and -4.3 % (one), 1.74 at -2.6 %.  Critical flow (Froude number 1) lies
-at 0.40 of the crest at 1.27, upstream of the ½ ... ⅔ band, so the band's nearest section
-is its upstream end, where the surface falls by 1.2 % of h_c per 2.5 cm.
+-4.2 % (2 threads) and -4.3 % (one) here, but -5.2 % in CI on the same machine (2 threads,
+loops compiled in the process): a longer window does not remove the scatter between
+realisations, so the test keeps the benchmark's 6 s and 2 s.  Critical flow (Froude number 1)
+lies at 0.40 of the crest at 1.27, upstream of the ½ ... ⅔ band, so the band's nearest
+section is its upstream end, where the surface falls by 1.2 % of h_c per 2.5 cm.  Near
+critical flow the specific energy hardly depends on the depth (5 % below h_c costs 0.27 %
+of it), so this depth is ill-conditioned: a fraction of a per cent in head or in the
+pressure's departure from hydrostatic moves it by points (docs/validation.md,
+"Nineteenth session").
 
-L_i -70 % and -74 % (one thread): at dx = 0.01 m the clear-water depth on the chute is 3-4 particles, the velocity profiles are
-smoothed over the whole depth and the boundary layer reaches the surface at the second step
-edge.  That band is a strict expected failure beside looser guards that pass.
+L_i -70 % and -74 % (one thread): at dx = 0.01 m the clear-water depth on the chute is 3-4
+particles, the velocity profiles are smoothed over the whole depth and the boundary layer
+reaches the surface at the second step edge.  That band is a strict expected failure beside looser guards that pass.
 """
 
 import math
@@ -40,16 +45,10 @@ HC_HS = (1.27, 1.74)
 THREADS = 2  # results are bit-identical for one thread count; the expected failures pin it
 
 
-#: dx = 0.01 m: 8 s, averaged over the last 4 s, which halves the window-to-window scatter of
-#: the 1.27 critical depth (module docstring)
-T_END_01, WINDOW_01 = 8.0, 4.0
-
-
 @pytest.fixture(scope="module")
 def runs_01(tmp_path_factory):
     out = tmp_path_factory.mktemp("meireles_matos")
-    return {k: mm.run_spillway(ROWS[k]["q_exp_m2s"], 0.01, out, threads=THREADS,
-                               t_end=T_END_01, window=WINDOW_01)
+    return {k: mm.run_spillway(ROWS[k]["q_exp_m2s"], 0.01, out, threads=THREADS)
             for k in HC_HS}
 
 

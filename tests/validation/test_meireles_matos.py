@@ -16,8 +16,8 @@ Measured with the validation scheme (XSPH off, dx = 0.01 m): critical depth at 1
 2 s windows -4.2 % (2 threads), -5.4 % (one thread), -5.1 % (2 threads, another build;
 docs/validation.md); the 1.27 band is met by less than a point, and one run's successive
 2 s windows spread over -4.1 ... -4.6 %.  Over 4 s (nineteenth session, 4-8 s of 8 s):
--4.2 % (2 threads) and -4.3 % (one) here, but -5.2 % in CI on the same machine (2 threads,
-loops compiled in the process): a longer window does not remove the scatter between
+-4.2 % (2 threads) and -4.3 % (one, both outside the test suite), but -5.2 % in CI on the
+same machine (2 threads, the loops compiled in the test process): a longer window does not remove the scatter between
 realisations, so the test keeps the benchmark's 6 s and 2 s.  Critical flow (Froude number 1)
 lies at 0.40 of the crest at 1.27, upstream of the ½ ... ⅔ band, so the band's nearest
 section is its upstream end, where the surface falls by 1.2 % of h_c per 2.5 cm.  Near
@@ -28,7 +28,8 @@ pressure's departure from hydrostatic moves it by points (docs/validation.md,
 
 L_i -70 % and -74 % (one thread): at dx = 0.01 m the clear-water depth on the chute is 3-4
 particles, the velocity profiles are smoothed over the whole depth and the boundary layer
-reaches the surface at the second step edge.  That band is a strict expected failure beside looser guards that pass.
+reaches the surface at the second step edge.  That band is a strict expected failure beside
+looser guards that pass.
 """
 
 import math

@@ -14,7 +14,6 @@ Asserted after 1 s in a still tank (1.0 m x 0.5 m, dx = 0.02 m, repulsive walls)
   long runs.
 """
 
-import numpy as np
 import pytest
 
 import sphillway
@@ -33,7 +32,7 @@ def nearest_neighbour_after(physics, t_end=1.0):
     })
     sim = sphillway.Simulation(case)
     sim.run(progress=False)
-    return lattice_order(sim.particles, DX)["distance"]
+    return lattice_order(sim.particles, DX)
 
 
 @pytest.mark.parametrize("physics", [{"kernel": "wendland"},
@@ -41,11 +40,10 @@ def nearest_neighbour_after(physics, t_end=1.0):
                                       "xsph": 0.0}],
                          ids=["wendland", "wendland+delta_fourtakas"])
 def test_wendland_keeps_the_lattice(physics):
-    d = nearest_neighbour_after(physics)
-    assert np.median(d) > 0.9
-    assert (d < 0.5).mean() < 0.02
+    r = nearest_neighbour_after(physics)
+    assert r["median"] > 0.9
+    assert r["paired_fraction"] < 0.02  # closer than 0.5 dx
 
 
 def test_cubic_spline_pairs_at_h_1_3_dx():
-    d = nearest_neighbour_after({})
-    assert np.median(d) < 0.75
+    assert nearest_neighbour_after({})["median"] < 0.75

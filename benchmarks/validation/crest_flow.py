@@ -16,7 +16,6 @@ Writes ``--out/crest_flow[_TAG].json`` (default ``benchmarks/results/validation`
 from __future__ import annotations
 
 import argparse
-import json
 import platform
 from pathlib import Path
 
@@ -26,8 +25,7 @@ from sphillway import hydraulics as hy
 from sphillway.analysis import Sampler, read_output
 from sphillway.analysis.sections import Section, critical_section, sample_section
 from sphillway.validation import meireles_matos as mm
-from sphillway.analysis.report import jsonable
-from sphillway.validation.common import frame_window
+from sphillway.validation.common import frame_window, write_json
 
 ROOT = Path(__file__).resolve().parents[2]
 WINDOWS = "4-6,5-7,6-8,7-9,8-10,4-8,4-10"
@@ -104,7 +102,7 @@ def main(argv=None):
             print(f"  {w['t_from']:g}-{w['t_to']:g} s: critical depth "
                   f"{100 * w['depth_error']:+.2f} %")
     name = f"crest_flow{'_' + a.tag if a.tag else ''}.json"
-    (out / name).write_text(json.dumps(jsonable(result), indent=1))
+    write_json(out / name, result)
     print("wrote", out / name)
 
 

@@ -12,6 +12,8 @@ import signal
 import threading
 import time
 
+import h5py
+import numpy as np
 import pytest
 
 from sphillway.cli import main
@@ -27,7 +29,7 @@ case = {{ kind = "still_tank" }}
 geometry = {{ length = 0.3, depth = 0.15, height = 0.25 }}
 particles = {{ dx = 0.015 }}
 physics = {{ viscosity = "artificial", alpha = 0.3 }}
-run = {{ t_end = {t_end}, output_interval = {interval} }}
+run = {{ t_end = {t_end}, output_interval = {interval}{run_extra} }}
 """
 
 
@@ -36,7 +38,7 @@ def _sweep_file(d, tasks, **extra):
             "allowed_failures = 0\n")
     head += "".join(f"{k} = {v!r}\n".replace("'", '"') for k, v in extra.items())
     path = d / "tiny.toml"
-    path.write_text(head + "".join(TANK.format(**t) for t in tasks))
+    path.write_text(head + "".join(TANK.format(**{"run_extra": "", **t}) for t in tasks))
     return path
 
 
@@ -117,6 +119,69 @@ def test_killed_worker_only_the_missing_task_reruns(tmp_path):
     assert (out / "fast.json").stat().st_mtime_ns == fast_mtime  # not rerun
     assert (out / "fast.h5").stat().st_mtime_ns == fast_h5
     assert {r["status"] for r in _summary(out / "summary.csv").values()} == {"done"}
+
+
+def _kill_after_checkpoint(path, marker, killed, deadline_s=120):
+    """SIGKILL the worker named in ``marker`` as soon as the checkpoint ``path`` holds a
+    state past t = 0 (the first one can be taken before the first step)."""
+    deadline = time.time() + deadline_s
+    while time.time() < deadline:
+        if path.exists() and marker.exists():
+            try:
+                with h5py.File(path, "r") as f:
+                    t = float(f.attrs["time"])
+                pid = json.loads(marker.read_text())["pid"]
+            except (OSError, ValueError, KeyError):
+                time.sleep(0.01)
+                continue
+            if t <= 0.0:
+                time.sleep(0.01)
+                continue
+            os.kill(pid, signal.SIGKILL)
+            killed["pid"] = pid
+            return
+        time.sleep(0.01)
+
+
+def test_killed_task_continues_from_its_checkpoint(tmp_path):
+    # "slow" (about 4 s) writes a checkpoint every 0.3 s of wall time; its worker is killed as
+    # soon as one past t = 0 exists, and the next sweep goes on from it.  Reference: the same
+    # task run without interruption, in another folder.
+    task = dict(name="slow", t_end=3.0, interval=0.5, run_extra=", checkpoint_interval = 0.3")
+    path = _sweep_file(tmp_path, [task])
+    sweep = load_sweep(path)
+    out = sweep.out_dir
+    ckpt = out / "slow.ckpt.h5"
+    killed = {}
+    th = threading.Thread(target=_kill_after_checkpoint, args=(ckpt, out / "slow.running", killed))
+    th.start()
+    first = run_sweep(sweep, progress=False)
+    th.join()
+    assert "pid" in killed and first.states == {"slow": "missing"}
+    with h5py.File(ckpt, "r") as f:
+        t_ckpt = float(f.attrs["time"])
+    assert 0.0 < t_ckpt < 3.0
+
+    second = run_sweep(load_sweep(path), progress=False)
+    assert second.ran == ["slow"] and second.states == {"slow": "done"}
+    res = json.loads((out / "slow.json").read_text())
+    assert res["run"]["resumed_from"] == pytest.approx(t_ckpt, abs=1e-12)
+    assert res["run"]["t"] == pytest.approx(3.0, abs=2e-3)
+    assert not ckpt.exists()  # removed once the task is done
+
+    ref_dir = tmp_path / "ref"
+    ref_dir.mkdir()
+    ref = run_sweep(load_sweep(_sweep_file(ref_dir, [task])), progress=False)
+    assert ref.states == {"slow": "done"}
+    assert json.loads((ref_dir / "tiny" / "slow.json").read_text())["run"]["resumed_from"] is None
+    with h5py.File(out / "slow.h5", "r") as a, h5py.File(ref_dir / "tiny" / "slow.h5", "r") as b:
+        names = sorted(a["frames"])
+        assert names == sorted(b["frames"]) and len(names) == 7  # t = 0, 0.5, ..., 3.0 once each
+        for n in names:
+            fa, fb = a["frames"][n], b["frames"][n]
+            assert fa.attrs["time"] == pytest.approx(fb.attrs["time"], abs=1e-12)
+            for field in ("x", "z", "u", "w", "p"):
+                np.testing.assert_allclose(fa[field][()], fb[field][()], rtol=0, atol=1e-9)
 
 
 def test_failed_task_is_skipped_unless_rerun_failed(tmp_path):

@@ -42,8 +42,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-__all__ = ["checkpoint_path", "write_checkpoint", "read_checkpoint", "load_simulation",
-           "resume", "Checkpointer", "CHECKPOINT_VERSION"]
+__all__ = ["checkpoint_path", "write_checkpoint", "read_checkpoint", "checkpoint_matches",
+           "load_simulation", "resume", "Checkpointer", "CHECKPOINT_VERSION"]
 
 #: Layout version of the checkpoint file; bumped whenever what is stored changes.
 CHECKPOINT_VERSION = 1
@@ -153,6 +153,29 @@ def read_checkpoint(path) -> dict:
     state["callbacks"] = callbacks
     state["solver"] = solver
     return state
+
+
+def checkpoint_matches(path, case) -> bool:
+    """Whether ``path`` is a complete checkpoint of this version's layout taken from a run of
+    ``case`` (a :class:`~sphillway.case.Case`; the stored case TOML equals ``case.to_toml()``),
+    read from the file's attributes alone.  False for a missing or unreadable file.  What it
+    cannot see (walls rebuilt differently by another sphillway version) :func:`load_simulation`
+    still refuses."""
+    path = Path(path)
+    if not path.is_file():
+        return False
+    try:
+        with h5py.File(path, "r") as f:
+            a = f.attrs
+            if not a.get("complete", False):
+                return False
+            if int(a.get("checkpoint_version", -1)) != CHECKPOINT_VERSION:
+                return False
+            stored = a.get("case", "")
+    except OSError:
+        return False
+    stored = stored.decode() if isinstance(stored, bytes) else str(stored)
+    return stored == case.to_toml()
 
 
 def load_simulation(path, layout=None):

@@ -35,8 +35,10 @@ Every task writes ``OUT_DIR/<task>.h5``, the analysis folder ``OUT_DIR/<task>_an
 once it has finished, ``OUT_DIR/<task>.json`` (status, message, wall time, parameters, the run
 record and the analysis), written atomically (temporary file + ``os.replace``).  A run is
 therefore finished exactly when its JSON exists: a killed task leaves none and is run again by
-the next :func:`run_sweep`; finished tasks are skipped, failed ones (exception or blow-up
-guard, status ``"failed"``) too unless ``rerun_failed``.  The sweep ends with
+the next :func:`run_sweep`, from its last checkpoint (``OUT_DIR/<task>.ckpt.h5``, written every
+``run.checkpoint_interval`` s of wall time) when there is one; finished tasks are skipped,
+failed ones (exception or blow-up guard, status ``"failed"``) too unless ``rerun_failed``
+(then from the start).  The sweep ends with
 ``OUT_DIR/summary.csv`` (one row per task, finished or not).
 
 Errors in a sweep file (unknown keys, bad values, unknown case ids, discharges below the onset
@@ -490,11 +492,18 @@ def run_task(task: dict, out_dir) -> dict:
     run the case to its ``t_end`` writing ``out_dir/<name>.h5``, analyse it and write
     ``out_dir/<name>.json`` atomically.  Returns the JSON's content.
 
+    The run writes its checkpoint ``out_dir/<name>.ckpt.h5`` every ``run.checkpoint_interval``
+    s of wall time (default 600 s).  A task with no JSON yet (a killed one) whose checkpoint
+    was taken from the same case continues from it instead of starting again (``run`` then
+    records ``resumed_from``, the simulated time it went on from); a failed task rerun, or a
+    changed case, starts afresh.  The checkpoint is removed once the task is done.
+
     A run stopped by the blow-up guard, or any exception, gives status ``"failed"`` with the
     message.  While the task runs, ``out_dir/<name>.running`` holds the worker's host, pid and
     start time (removed at the end)."""
     import numba
 
+    from .checkpoint import checkpoint_matches, checkpoint_path
     from .validation.common import run_case
 
     out_dir = Path(out_dir)
@@ -515,7 +524,10 @@ def run_task(task: dict, out_dir) -> dict:
         raw["run"]["threads"] = threads
         raw["output"]["path"] = str(h5)
         case = Case.from_dict(raw)
-        run = run_case(case, h5)
+        ckpt = checkpoint_path(h5)
+        resume = (not (out_dir / f"{name}.json").exists() and h5.is_file()
+                  and checkpoint_matches(ckpt, case))
+        run = run_case(case, h5, checkpoint=True, resume=resume)
         res["run"] = run
         t_end = case.run["t_end"]
         if run["error"]:
@@ -526,6 +538,7 @@ def run_task(task: dict, out_dir) -> dict:
             if task["analysis"] == "file":
                 res["analysis"] = _analyse(task, h5, out_dir)
             res["status"] = "done"
+            ckpt.unlink(missing_ok=True)  # a finished task is not continued
     except Exception as exc:  # noqa: BLE001 - recorded in the task's JSON
         tb = traceback.format_exc(limit=-3)
         res["message"] = f"{type(exc).__name__}: {exc}"

@@ -110,25 +110,61 @@ def read_data(name) -> list[dict]:
     return [{k: float(v) for k, v in row.items()} for row in rows]
 
 
-def run_case(case: Case, path, log=None) -> dict:
+def run_case(case: Case, path, log=None, *, checkpoint: bool = False,
+             resume: bool = False) -> dict:
     """Run ``case`` to its ``t_end`` writing ``path`` (overwritten); returns the run's
     ``wall_s`` (wall-clock seconds, compilation included), ``steps``, ``t`` reached,
-    ``particles`` at the end, the inflow/outflow counts and ``error`` (the
-    :class:`SimulationError` message, or ``""``).  A run stopped by the guard keeps the
-    frames saved until then."""
+    ``particles`` at the end, the inflow/outflow counts, ``error`` (the
+    :class:`SimulationError` message, or ``""``) and ``resumed_from``.  A run stopped by the
+    guard keeps the frames saved until then.
+
+    ``checkpoint``: write ``path``'s checkpoint (:func:`sphillway.checkpoint.checkpoint_path`)
+    every ``run.checkpoint_interval`` s of wall time and at the end.  ``resume``: continue from
+    that checkpoint, appending to ``path``, instead of starting afresh; the caller checks that
+    it belongs to ``case`` (:func:`~sphillway.checkpoint.checkpoint_matches`).  A checkpoint
+    that cannot be continued (another layout), or an output file it cannot append to, is
+    reported to ``log`` and the run starts afresh.  ``resumed_from`` is the simulated time (s)
+    the run went on from, ``None`` for a fresh run; ``steps`` counts from the start of the
+    simulation, ``wall_s`` and ``particles_initial`` are those of this call (at the resume
+    point for a resumed run)."""
+    from ..checkpoint import checkpoint_path
+
     t0 = time.perf_counter()
-    sim = Simulation(case)
+    ckpt = checkpoint_path(path) if (checkpoint or resume) else False
+    sim = None
+    if resume:
+        try:
+            sim = Simulation.from_checkpoint(ckpt)
+        except (ValueError, OSError) as exc:
+            if log:
+                log(f"cannot continue {ckpt} ({exc}); starting afresh")
+    resumed_from = sim.time if sim is not None else None
+    if sim is None:
+        sim = Simulation(case)
     n0 = sim.particles.n
     error = ""
     try:
-        sim.run(output=str(path), overwrite=True, progress=False, log=log, checkpoint=False)
+        if resumed_from is not None:
+            try:
+                sim.run(until=case.run["t_end"], output=str(path), progress=False, log=log,
+                        checkpoint=ckpt)
+            except (ValueError, OSError) as exc:
+                if sim.time > resumed_from:  # raised on the way, not on reopening the file
+                    raise
+                if log:
+                    log(f"cannot append to {path} ({exc}); starting afresh")
+                sim, resumed_from = Simulation(case), None
+                n0 = sim.particles.n
+        if resumed_from is None:
+            sim.run(output=str(path), overwrite=True, progress=False, log=log, checkpoint=ckpt)
     except SimulationError as exc:
         error = str(exc)
     ob = sim.open_boundaries
     return {"wall_s": time.perf_counter() - t0, "steps": sim.step_count, "t": sim.time,
             "particles_initial": n0, "particles": sim.particles.n,
             "n_in": ob.n_in if ob else 0, "n_out": ob.n_out if ob else 0,
-            "n_out_inlet": ob.n_out_inlet if ob else 0, "error": error}
+            "n_out_inlet": ob.n_out_inlet if ob else 0, "error": error,
+            "resumed_from": resumed_from}
 
 
 def run_steady(case: Case, path, analyse, meta: dict, window, log=None) -> dict:

@@ -16,7 +16,7 @@ import pytest
 import tomli_w
 
 import sphillway
-from sphillway.checkpoint import checkpoint_path, read_checkpoint
+from sphillway.checkpoint import checkpoint_matches, checkpoint_path, read_checkpoint
 from sphillway.io import xdmf_path
 
 TINY = {
@@ -160,6 +160,21 @@ def test_checkpoint_of_another_run_is_refused(tmp_path):
     # a fresh run over an output file replaces its stale checkpoint
     sphillway.Simulation(case).run(output=a, overwrite=True)
     assert read_checkpoint(checkpoint_path(a))["run_id"] == sphillway.read_attrs(a)["run_id"]
+
+
+def test_checkpoint_matches_only_its_own_case(tmp_path):
+    out = tmp_path / "a.h5"
+    case = make_case(t_end=0.02)
+    ckpt = checkpoint_path(out)
+    assert not checkpoint_matches(ckpt, case)  # no file
+    sphillway.Simulation(case).run(output=out)
+    assert checkpoint_matches(ckpt, case)
+    assert checkpoint_matches(ckpt, sphillway.Case.from_toml_text(case.to_toml()))
+    assert not checkpoint_matches(ckpt, make_case(t_end=0.04))
+    assert not checkpoint_matches(ckpt, case.replace(physics={"cfl": 0.2}))
+    with h5py.File(ckpt, "r+") as f:  # as a write cut off before its last attribute
+        f.attrs["complete"] = False
+    assert not checkpoint_matches(ckpt, case)
 
 
 def test_blow_up_keeps_the_last_good_checkpoint(tmp_path):

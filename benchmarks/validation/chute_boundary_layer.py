@@ -38,12 +38,11 @@ from sphillway.validation.common import frame_window
 MIN_SAMPLES = 5  # per bin, over all frames, for the binned profile
 
 
-def binned_profile(frames, origin, theta, dx, y_max):
+def binned_profile(frames, origin, geometry, dx, y_max):
     """Mean velocity along the pseudo-bottom of the fluid particles within ``dx`` of the
     section normal to it at ``origin``, in bins of ``dx/2`` of the distance ``y`` from it:
     ``(y, V)`` of the bins with at least ``MIN_SAMPLES`` samples and ``y ≤ y_max``."""
-    t = np.array([math.cos(theta), -math.sin(theta)])  # down the chute
-    n = np.array([math.sin(theta), math.cos(theta)])   # away from the pseudo-bottom
+    t, n = geometry.tangent, geometry.normal  # down the chute, away from the pseudo-bottom
     edges = np.arange(0.0, y_max + 0.5 * dx, 0.5 * dx)
     sums = np.zeros(edges.size - 1)
     count = np.zeros(edges.size - 1)
@@ -74,7 +73,7 @@ def chute_boundary_layer(path, t_from):
         y, V = prof.wet()
         d = prof.depth_colour
         delta = boundary_layer_thickness(y, V)
-        yb, vb = binned_profile(out.frames, (x0, z0), th, dx, d)
+        yb, vb = binned_profile(out.frames, (x0, z0), geo, dx, d)
         edges.append({
             "L": L, "d": d, "delta_shepard": delta,
             "delta_binned": boundary_layer_thickness(yb, vb) if yb.size >= 2 else math.nan,

@@ -165,6 +165,34 @@ def test_cavitation_limit_discharge_table():
     assert i["method"] == "extrapolated"
     assert i["q_model_m2s"] == pytest.approx(0.9, abs=1e-9)
     assert i["q_prototype_study_m2s"] == 39.0  # inclined 1V:3H, h_s = 0.9 m prototype
+    # the design columns take no extrapolation: the bracketed limit itself, the largest run
+    # as a lower bound where σ stays above 0.6, nothing where it is below at the smallest run
+    assert h["safe_bound"] == "limit" and h["q_safe_model_m2s"] == h["q_model_m2s"]
+    assert h["safe_ratio_to_study"] == pytest.approx(0.6 * 12 ** 1.5 / 25.0, rel=1e-9)
+    assert i["safe_bound"] == "at_least" and i["q_safe_model_m2s"] == 0.7
+    assert i["q_safe_prototype_m2s"] == pytest.approx(0.7 * 12 ** 1.5, rel=1e-9)
+    assert i["safe_ratio_to_study"] == pytest.approx(0.7 * 12 ** 1.5 / 39.0, rel=1e-9)
+    assert below["safe_bound"] == "below_runs" and math.isnan(below["q_safe_model_m2s"])
+
+
+def test_cavitation_table_lower_bound_where_sigma_levels_off(tmp_path):
+    # σ above 0.6 at every run and rising at the top (no falling straight line, method
+    # "none"): the limit still lies beyond the largest run, 0.8 m²/s
+    recs = _group2("G2-H075-2.0", "horizontal", 0.0, 0.075, 2.0, [0.6, 0.7, 0.8],
+                   [0.70, 0.66, 0.75])
+    row = study.cavitation_table(recs)[0]
+    assert row["method"] == "none" and math.isnan(row["q_model_m2s"])
+    assert row["safe_bound"] == "at_least" and row["q_safe_model_m2s"] == 0.8
+    assert row["safe_ratio_to_study"] == pytest.approx(0.8 * 12 ** 1.5 / 31.0, rel=1e-9)
+    # a single run is no basis for a bound
+    one = study.cavitation_table(recs[:1])[0]
+    assert one["safe_bound"] == "" and math.isnan(one["q_safe_model_m2s"])
+    # the design chart is drawn from the table, and the CSV carries the design columns
+    study.aggregate(tmp_path, tmp_path / "study", records=recs)
+    assert (tmp_path / "study" / "cavitation_design.png").is_file()
+    with open(tmp_path / "study" / "cavitation_table.csv") as fh:
+        row = next(csv.DictReader(fh))
+    assert (row["safe_bound"], float(row["q_safe_model_m2s"])) == ("at_least", 0.8)
 
 
 def test_cavitation_table_with_the_maximum_velocity_as_reference():

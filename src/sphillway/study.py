@@ -17,9 +17,12 @@ finished stepped-spillway runs and writes, in ``<folder>/study/``:
   cavitation index at prototype scale reaches ``σ = 0.6`` and its prototype value
   ``q λ^1.5`` (``λ = 12``) beside ``data/thesis_cavitation.csv``, with the mean velocity
   ``q/d`` of each step edge as the index's reference velocity; ``cavitation_table_vmax.csv``
-  the same with the step-edge profile's ``V_max`` (the study does not say which it used);
+  the same with the step-edge profile's ``V_max`` (the study does not say which it used).
+  Both also give the *safe* discharge the runs show without extrapolation: the limit where
+  two runs bracket it, else the largest run as a lower bound (``safe_bound``);
 * the design charts ``inception.png``, ``boundary_layer.png``, ``energy_loss.png``,
-  ``power_law_N.png``, ``cavitation.png`` (matplotlib, Agg).
+  ``power_law_N.png``, ``cavitation.png`` and ``cavitation_design.png`` (the safe prototype
+  discharge of every group-2 case beside the study's; matplotlib, Agg).
 
 Fits are least squares in log space (:func:`sphillway.hydraulics.power_law_regression`); a
 regressor that does not vary among the points (e.g. one chute slope only) is left out and the
@@ -397,7 +400,16 @@ def cavitation_table(records, scale=STUDY_CAVITATION_SCALE, sigma_limit=hy.SIGMA
     when σ does not cross the limit among them: less reliable), ``"below_range"`` (σ is at
     or below the limit already at the smallest ``q``: the limit lies below the runs) or
     ``"none"`` (fewer than two runs with σ, or σ not decreasing with q); ``note`` says when
-    σ does not fall monotonically with ``q``."""
+    σ does not fall monotonically with ``q``.
+
+    The design columns say what the runs themselves show, without extrapolation:
+    ``q_safe_model_m2s`` / ``q_safe_prototype_m2s`` is the largest discharge with
+    ``σ_min >= sigma_limit`` at it and at every smaller run, and ``safe_bound`` how it
+    relates to the limit: ``"limit"`` (interpolated: the limit itself), ``"at_least"`` (σ
+    stays above the limit at every run: the limit lies beyond the largest run, which is a
+    lower bound of it) or ``"below_runs"`` (σ is below the limit at the smallest run: no safe
+    discharge among the runs, NaN).  ``safe_ratio_to_study`` is the prototype value over the
+    study's; with ``"at_least"`` it is a lower bound too."""
     from .analysis import cavitation_limit_discharge
 
     if reference_velocity not in REFERENCE_VELOCITIES:
@@ -420,7 +432,8 @@ def cavitation_table(records, scale=STUDY_CAVITATION_SCALE, sigma_limit=hy.SIGMA
         q, s = q[order], s[order]
         q_lim, method = math.nan, "none"
         note = "σ not monotonic in q" if np.any(np.diff(s) > 0) else ""
-        if len(rs) >= 2 and len(scales) == 1 and abs(scales.pop() - scale) < 1e-9:
+        usable = len(rs) >= 2 and len(scales) == 1 and abs(scales.pop() - scale) < 1e-9
+        if usable:
             q_lim = cavitation_limit_discharge(q, s, sigma_limit)
             if s[0] <= sigma_limit:
                 q_lim, method = math.nan, "below_range"
@@ -438,6 +451,15 @@ def cavitation_table(records, scale=STUDY_CAVITATION_SCALE, sigma_limit=hy.SIGMA
         st = match[0] if match else {}
         q_proto = float(hy.froude_scale(q_lim, "discharge", scale)) if math.isfinite(q_lim) \
             else math.nan
+        q_safe, bound = math.nan, ""
+        if method == "interpolated":
+            q_safe, bound = q_lim, "limit"
+        elif method == "below_range":
+            bound = "below_runs"
+        elif usable and np.all(s > sigma_limit):
+            q_safe, bound = float(q[-1]), "at_least"
+        q_safe_proto = float(hy.froude_scale(q_safe, "discharge", scale)) \
+            if math.isfinite(q_safe) else math.nan
         rows.append({
             "case_id": cid, "reference_velocity": reference_velocity,
             "step_shape": r0["step_shape"], "incl_H": r0["incl_H"],
@@ -448,7 +470,12 @@ def cavitation_table(records, scale=STUDY_CAVITATION_SCALE, sigma_limit=hy.SIGMA
             "q_model_study_m2s": st.get("q_model_m2s", math.nan),
             "q_prototype_study_m2s": st.get("q_prototype_m2s", math.nan),
             "ratio_to_study": q_proto / st["q_prototype_m2s"] if st and math.isfinite(q_proto)
-            else math.nan, "note": note})
+            else math.nan,
+            "q_safe_model_m2s": q_safe, "q_safe_prototype_m2s": q_safe_proto,
+            "safe_bound": bound,
+            "safe_ratio_to_study": q_safe_proto / st["q_prototype_m2s"]
+            if st and math.isfinite(q_safe_proto) else math.nan,
+            "note": note})
     return rows
 
 
@@ -471,7 +498,7 @@ def _fit_rows(inc, bl):
     for family, fits in (("inception L_i/K_s", inc), ("boundary layer delta/L", bl)):
         for shape, f in fits.items():
             ref = f["reference"]
-            for k in ["a"] + list(ref.keys() - {"a"}) + [k for k in f["exponents"]
+            for k in ["a"] + [k for k in ref if k != "a"] + [k for k in f["exponents"]
                                                          if k not in ref]:
                 ours = f["a"] if k == "a" else f["exponents"].get(k, math.nan)
                 se = f["a_se"] if k == "a" else f["exponents_se"].get(k, math.nan)
@@ -597,7 +624,56 @@ def _figures(d, records, inc, bl, en, nn, cav, cav_vmax):
     axes[0].set_ylabel("minimum cavitation index σ (prototype)")
     _legend(axes[0], fontsize=6, ncol=2)
     files.append(_save(fig, d / "cavitation.png"))
+    if cav:
+        files.append(_cavitation_design_chart(d / "cavitation_design.png", cav))
     return files
+
+
+def _cavitation_design_chart(path, table):
+    """One row per group-2 case: the safe prototype discharge our runs show (a bar; an arrow
+    where it is only a lower bound of the limit), the range of discharges run, and the
+    study's limit (a cross)."""
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 0.45 * len(table) + 1.6))
+    seen = set()
+
+    def once(label):  # each legend entry once, whichever row draws it first
+        if label in seen:
+            return None
+        seen.add(label)
+        return label
+
+    for k, row in enumerate(table):
+        q = [float(v) for v in row["q_model_runs"].split(";") if v]
+        qp = hy.froude_scale(np.array(q), "discharge", STUDY_CAVITATION_SCALE) if q else []
+        if len(qp):
+            ax.plot([min(qp), max(qp)], [k, k], "-", color="0.7", lw=6, solid_capstyle="butt",
+                    label=once("discharges run"))
+        safe = row["q_safe_prototype_m2s"]
+        if math.isfinite(safe):
+            ax.plot([0, safe], [k, k], "-", color="C0", lw=2,
+                    label=once("safe (σ_min ≥ 0.6 at every run up to it)"))
+            if row["safe_bound"] == "at_least":
+                ax.annotate("", xy=(safe * 1.12, k), xytext=(safe, k),
+                            arrowprops={"arrowstyle": "->", "color": "C0"})
+            else:
+                ax.plot(safe, k, "o", color="C0", ms=6)
+        elif row["safe_bound"] == "below_runs":
+            ax.text(0, k, " σ < 0.6 at the smallest run", va="center", fontsize=7)
+        if math.isfinite(row["q_prototype_study_m2s"]):
+            ax.plot(row["q_prototype_study_m2s"], k, "x", color="C3", ms=8, mew=2,
+                    label=once("the 2013 study's limit"))
+    ax.set_yticks(range(len(table)), [r["case_id"] for r in table], fontsize=8)
+    ax.invert_yaxis()
+    ax.set_xlim(0, ax.get_xlim()[1] * 1.15)  # room for the arrows
+    ax.set_xlabel(f"prototype unit discharge q (m²/s), λ = {STUDY_CAVITATION_SCALE:g}")
+    v_o = "q/d" if table[0]["reference_velocity"] == "mean" else "V_max"
+    ax.set_title(f"largest discharge without cavitation (σ = 0.6, V_o = {v_o}); "
+                 "arrow: the limit lies beyond the runs", fontsize=8)
+    _legend(ax, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.6 / len(table) - 0.12),
+            ncol=3, frameon=False)
+    return _save(fig, path)
 
 
 def _legend(ax, **kw):

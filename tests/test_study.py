@@ -173,6 +173,12 @@ def test_cavitation_limit_discharge_table():
     assert i["q_safe_prototype_m2s"] == pytest.approx(0.7 * 12 ** 1.5, rel=1e-9)
     assert i["safe_ratio_to_study"] == pytest.approx(0.7 * 12 ** 1.5 / 39.0, rel=1e-9)
     assert below["safe_bound"] == "below_runs" and math.isnan(below["q_safe_model_m2s"])
+    # the printed design table: 0.6, 0.7 and 0.5 m²/s x 12^1.5 = 24.9, 29.1 and 20.8 m²/s
+    lines = study.design_table_text([h, i, below]).splitlines()
+    assert lines[1].split() == ["G2-H05-2.0", "=", "24.9", "25.0", "=", "1.00", "3,",
+                                "20.8-29.1"]
+    assert lines[2].split()[:6] == ["G2-I075-3.0-3", ">=", "29.1", "39.0", ">=", "0.75"]
+    assert lines[3].split()[:4] == ["G2-H05-3.0", "<", "20.8", "29.5"]
 
 
 def test_cavitation_table_lower_bound_where_sigma_levels_off(tmp_path):

@@ -148,11 +148,15 @@ def _cmd_sweep(args) -> int:
 
 
 def _aggregate(folder, out, quiet) -> int:
-    from .study import aggregate
+    from .study import aggregate, design_table_text
 
     res = aggregate(folder, out)
     if not quiet:
         print(f"{res['n_results']} spillway results; wrote {res['out_dir']}", file=sys.stderr)
+        for key, v_o in (("cavitation", "q/d"), ("cavitation_vmax", "V_max")):
+            if res[key]:
+                print(f"largest discharge without cavitation (σ = 0.6, V_o = {v_o}, "
+                      f"prototype):\n" + design_table_text(res[key]), file=sys.stderr)
     print(res["out_dir"])
     return 0
 

@@ -44,7 +44,8 @@ from . import hydraulics as hy
 __all__ = ["STUDY_FITS", "records_from_folder", "fit_power_law", "inception_fits",
            "boundary_layer_fits", "energy_loss_fits", "power_law_n_by_position",
            "literature_comparison", "cavitation_table", "aggregate", "STUDY_CAVITATION_SCALE",
-           "record_from_result", "predict", "study_cavitation", "N_BINS", "REFERENCE_VELOCITIES"]
+           "record_from_result", "predict", "study_cavitation", "N_BINS", "REFERENCE_VELOCITIES",
+           "design_table_text"]
 
 #: the 2013 study's fits (SPEC §4): coefficient and exponents by regressor name
 STUDY_FITS = {
@@ -463,7 +464,8 @@ def cavitation_table(records, scale=STUDY_CAVITATION_SCALE, sigma_limit=hy.SIGMA
         rows.append({
             "case_id": cid, "reference_velocity": reference_velocity,
             "step_shape": r0["step_shape"], "incl_H": r0["incl_H"],
-            "h_s_prototype_m": hs_p, "slope_H": r0["slope_H"], "n_runs": len(rs),
+            "h_s_prototype_m": hs_p, "slope_H": r0["slope_H"], "prototype_scale": scale,
+            "n_runs": len(rs),
             "q_model_runs": ";".join(f"{v:.4g}" for v in q),
             "sigma_min_runs": ";".join(f"{v:.4g}" for v in s),
             "q_model_m2s": q_lim, "q_prototype_m2s": q_proto, "method": method,
@@ -477,6 +479,32 @@ def cavitation_table(records, scale=STUDY_CAVITATION_SCALE, sigma_limit=hy.SIGMA
             if st and math.isfinite(q_safe_proto) else math.nan,
             "note": note})
     return rows
+
+
+def design_table_text(table) -> str:
+    """The design columns of a :func:`cavitation_table` as aligned text lines: per case the
+    safe prototype discharge (``=`` the bracketed limit, ``>=`` a lower bound, ``<`` the
+    smallest run when σ is already below the limit there) beside the study's limit."""
+    lines = [f"{'case':<16}{'safe q (m²/s)':>16}{'study (m²/s)':>14}{'ratio':>10}"
+             "  runs (prototype q, m²/s)"]
+    for r in table:
+        q_runs = [float(hy.froude_scale(float(v), "discharge", r["prototype_scale"]))
+                  for v in r["q_model_runs"].split(";") if v]
+        runs = f"{len(q_runs)}, {min(q_runs):.1f}-{max(q_runs):.1f}" if q_runs else "0"
+        if r["safe_bound"] == "below_runs" and q_runs:
+            safe, ratio = f"< {min(q_runs):.1f}", ""
+        elif math.isfinite(r["q_safe_prototype_m2s"]):
+            op = "=" if r["safe_bound"] == "limit" else ">="
+            safe = f"{op} {r['q_safe_prototype_m2s']:.1f}"
+            ratio = (f"{op} {r['safe_ratio_to_study']:.2f}"
+                     if math.isfinite(r["safe_ratio_to_study"]) else "")
+        else:
+            safe, ratio = "-", ""
+        study_q = r["q_prototype_study_m2s"]
+        lines.append(f"{r['case_id']:<16}{safe:>16}"
+                     f"{(f'{study_q:.1f}' if math.isfinite(study_q) else '-'):>14}{ratio:>10}"
+                     f"  {runs}")
+    return "\n".join(lines)
 
 
 # --- output ---------------------------------------------------------------------------------

@@ -79,7 +79,8 @@ def test_blow_up_guard_names_time_step_and_particle():
     sim.check()  # a fresh tank is fine
     pa = sim.particles
     pa.rho[7] = 1200.0
-    with pytest.raises(sphillway.SimulationError, match=rf"step 0: density ratio.*ids \[{pa.id[7]}"):
+    with pytest.raises(sphillway.SimulationError, match=rf"step 0: density ratio.*ids \[{pa.id[7]}"
+                       rf".*the worst at \(x, z\) = \({pa.x[7]:.4g}, {pa.z[7]:.4g}\) m"):
         sim.check()
     pa.rho[7] = 1000.0
     pa.x[3] = 50.0

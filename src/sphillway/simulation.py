@@ -363,7 +363,8 @@ class Simulation:
             raise SimulationError(
                 f"t = {self.time:.6g} s, step {self.step_count}: density ratio rho/rho0 outside "
                 f"[0.9, 1.1] at {int(bad.sum())} particle(s), worst ids {pa.id[worst].tolist()} "
-                f"(rho/rho0 = {', '.join(f'{r:.3f}' for r in ratio[worst])})"
+                f"(rho/rho0 = {', '.join(f'{r:.3f}' for r in ratio[worst])}), the worst at "
+                f"(x, z) = ({pa.x[worst[0]]:.4g}, {pa.z[worst[0]]:.4g}) m"
             )
         xmin, xmax, zmin, zmax = self.layout.domain
         out = (pa.x < xmin) | (pa.x > xmax) | (pa.z < zmin) | (pa.z > zmax)

@@ -83,6 +83,13 @@ def test_blow_up_guard_names_time_step_and_particle():
                        rf".*the worst at \(x, z\) = \({pa.x[7]:.4g}, {pa.z[7]:.4g}\) m"):
         sim.check()
     pa.rho[7] = 1000.0
+    # run.density_tolerance widens the guard: 1.15 passes at 0.2, stops at the default 0.1
+    wide = sphillway.Simulation(Case.from_dict(with_("run", density_tolerance=0.2)))
+    wide.particles.rho[7] = 1150.0
+    wide.check()
+    wide.particles.rho[7] = 1201.0
+    with pytest.raises(sphillway.SimulationError, match=r"outside \[0\.8, 1\.2\]"):
+        wide.check()
     pa.x[3] = 50.0
     with pytest.raises(sphillway.SimulationError, match=rf"left the domain.*ids \[{pa.id[3]}\]"):
         sim.check()

@@ -172,6 +172,14 @@ def test_checkpoint_matches_only_its_own_case(tmp_path):
     assert checkpoint_matches(ckpt, sphillway.Case.from_toml_text(case.to_toml()))
     assert not checkpoint_matches(ckpt, make_case(t_end=0.04))
     assert not checkpoint_matches(ckpt, case.replace(physics={"cfl": 0.2}))
+    # written before run.density_tolerance existed: its case, read with the default, matches
+    with h5py.File(ckpt, "r+") as f:
+        text = f.attrs["case"]
+        text = text.decode() if isinstance(text, bytes) else str(text)
+        assert "density_tolerance = 0.1\n" in text
+        f.attrs["case"] = text.replace("density_tolerance = 0.1\n", "")
+    assert checkpoint_matches(ckpt, case)
+    assert not checkpoint_matches(ckpt, case.replace(run={"density_tolerance": 0.2}))
     with h5py.File(ckpt, "r+") as f:  # as a write cut off before its last attribute
         f.attrs["complete"] = False
     assert not checkpoint_matches(ckpt, case)

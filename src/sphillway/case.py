@@ -194,6 +194,11 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "max_steps": Key(0, int, lo=0, doc="stop after this many steps; 0 = no limit"),
         "checkpoint_interval": Key(600.0, float, **_POS,
                                    doc="wall-clock seconds between checkpoints (OUT.ckpt.h5)"),
+        "density_tolerance": Key(0.1, float, lo=0.0, hi=0.5, lo_open=True,
+                                 doc="blow-up guard: the run stops when a fluid (or dynamic "
+                                     "wall) particle's density ratio rho/rho0 leaves "
+                                     "[1 - tol, 1 + tol]; widen it for a spike of single "
+                                     "particles at an impact (docs/study.md)"),
     },
     "output": {
         "path": Key("out.h5", str, doc="HDF5 output file"),

@@ -157,8 +157,9 @@ def read_checkpoint(path) -> dict:
 
 def checkpoint_matches(path, case) -> bool:
     """Whether ``path`` is a complete checkpoint of this version's layout taken from a run of
-    ``case`` (a :class:`~sphillway.case.Case`; the stored case TOML equals ``case.to_toml()``),
-    read from the file's attributes alone.  False for a missing or unreadable file.  What it
+    ``case`` (a :class:`~sphillway.case.Case`; the stored case TOML equals ``case.to_toml()``,
+    or does once read with this version's defaults for keys added since), read from the
+    file's attributes alone.  False for a missing or unreadable file.  What it
     cannot see (walls rebuilt differently by another sphillway version) :func:`load_simulation`
     still refuses."""
     path = Path(path)
@@ -175,7 +176,14 @@ def checkpoint_matches(path, case) -> bool:
     except OSError:
         return False
     stored = stored.decode() if isinstance(stored, bytes) else str(stored)
-    return stored == case.to_toml()
+    if stored == case.to_toml():
+        return True
+    # a checkpoint written before a case key was added: its case read with today's defaults
+    try:
+        from .case import Case
+        return Case.from_toml_text(stored).to_toml() == case.to_toml()
+    except Exception:  # noqa: BLE001 - an unreadable stored case never matches
+        return False
 
 
 def load_simulation(path, layout=None):

@@ -344,14 +344,15 @@ class Simulation:
 
     def check(self):
         """Raise :class:`SimulationError` on non-finite values, a density ratio ``ρ/ρ0``
-        outside [0.9, 1.1] (fluid and dynamic wall particles) or particles outside the
-        domain."""
+        outside ``[1 - tol, 1 + tol]`` (``run.density_tolerance``, default 0.1; fluid and
+        dynamic wall particles) or particles outside the domain."""
         pa = self.particles
         for name in ("x", "z", "u", "w", "rho"):
             if not np.isfinite(pa[name]).all():
                 self._raise_non_finite()
         ratio = pa.rho / self.constants.rho0
-        bad = (ratio < 0.9) | (ratio > 1.1)
+        tol = self.case.run["density_tolerance"]
+        bad = (ratio < 1.0 - tol) | (ratio > 1.0 + tol)
         watched = np.ones(pa.n, dtype=bool)
         if self._mdbc is not None:
             # mDBC wall densities are extrapolated afresh from the fluid at every evaluation;
@@ -362,7 +363,8 @@ class Simulation:
             worst = np.argsort(-np.where(watched, np.abs(ratio - 1.0), -1.0))[:5]
             raise SimulationError(
                 f"t = {self.time:.6g} s, step {self.step_count}: density ratio rho/rho0 outside "
-                f"[0.9, 1.1] at {int(bad.sum())} particle(s), worst ids {pa.id[worst].tolist()} "
+                f"[{1.0 - tol:g}, {1.0 + tol:g}] at {int(bad.sum())} particle(s), worst ids "
+                f"{pa.id[worst].tolist()} "
                 f"(rho/rho0 = {', '.join(f'{r:.3f}' for r in ratio[worst])}), the worst at "
                 f"(x, z) = ({pa.x[worst[0]]:.4g}, {pa.z[worst[0]]:.4g}) m"
             )

@@ -674,7 +674,7 @@ def _cavitation_design_chart(path, table):
 
     for k, row in enumerate(table):
         q = [float(v) for v in row["q_model_runs"].split(";") if v]
-        qp = hy.froude_scale(np.array(q), "discharge", STUDY_CAVITATION_SCALE) if q else []
+        qp = hy.froude_scale(np.array(q), "discharge", row["prototype_scale"]) if q else []
         if len(qp):
             ax.plot([min(qp), max(qp)], [k, k], "-", color="0.7", lw=6, solid_capstyle="butt",
                     label=once("discharges run"))
@@ -695,7 +695,7 @@ def _cavitation_design_chart(path, table):
     ax.set_yticks(range(len(table)), [r["case_id"] for r in table], fontsize=8)
     ax.invert_yaxis()
     ax.set_xlim(0, ax.get_xlim()[1] * 1.15)  # room for the arrows
-    ax.set_xlabel(f"prototype unit discharge q (m²/s), λ = {STUDY_CAVITATION_SCALE:g}")
+    ax.set_xlabel(f"prototype unit discharge q (m²/s), λ = {table[0]['prototype_scale']:g}")
     v_o = "q/d" if table[0]["reference_velocity"] == "mean" else "V_max"
     ax.set_title(f"largest discharge without cavitation (σ = 0.6, V_o = {v_o}); "
                  "arrow: the limit lies beyond the runs", fontsize=8)

@@ -367,6 +367,8 @@ class Simulation:
                 f"{pa.id[worst].tolist()} "
                 f"(rho/rho0 = {', '.join(f'{r:.3f}' for r in ratio[worst])}), the worst at "
                 f"(x, z) = ({pa.x[worst[0]]:.4g}, {pa.z[worst[0]]:.4g}) m"
+                + ("; if this is a passing spike at an impact, run.density_tolerance widens "
+                   "the band" if bad.sum() <= 3 else "")
             )
         xmin, xmax, zmin, zmax = self.layout.domain
         out = (pa.x < xmin) | (pa.x > xmax) | (pa.z < zmin) | (pa.z > zmax)

@@ -83,7 +83,8 @@ def test_blow_up_guard_names_time_step_and_particle():
                        rf".*the worst at \(x, z\) = \({pa.x[7]:.4g}, {pa.z[7]:.4g}\) m"):
         sim.check()
     pa.rho[7] = 1000.0
-    # run.density_tolerance widens the guard: 1.15 passes at 0.2, stops at the default 0.1
+    # run.density_tolerance widens the guard: 1.15 passes at 0.2 (the default band ends at
+    # 1.1), 1.201 stops it
     wide = sphillway.Simulation(Case.from_dict(with_("run", density_tolerance=0.2)))
     wide.particles.rho[7] = 1150.0
     wide.check()

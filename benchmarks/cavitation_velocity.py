@@ -48,17 +48,18 @@ def edge_row(result: dict) -> dict | None:
         return None
     j = int(np.nanargmin(sigma))
     v_model = float(steps["V_mean"][j])
-    v_p = v_model * math.sqrt(lam)                              # Froude: velocity x sqrt(λ)
+    v_p = float(hy.froude_scale(v_model, "velocity", lam))
     rho = hy.RHO_WATER
     p_gauge = sigma[j] * rho * v_p ** 2 / 2.0 - (hy.P_ATM - hy.P_VAPOUR)
     v_06 = math.sqrt(2.0 * (hy.P_ATM + p_gauge - hy.P_VAPOUR) / (hy.SIGMA_ONSET * rho))
     q = rec["q"]
-    h_c = (q * q / hy.G) ** (1.0 / 3.0)
+    h_c = float(hy.critical_depth(q))
     crest_z = float(result.get("parameters", {}).get("crest_height", math.nan))  # flume floor z = 0
     drop = (crest_z - float(steps["z"][j])) if math.isfinite(crest_z) else math.nan
     v_ideal = math.sqrt(2.0 * hy.G * lam * (drop + 1.5 * h_c)) if math.isfinite(drop) else math.nan
     return {"task": rec["task"], "case_id": rec["case_id"], "q_model_m2s": q,
-            "q_prototype_m2s": q * lam ** 1.5, "hc_over_hs": h_c / rec["h_s"],
+            "q_prototype_m2s": float(hy.froude_scale(q, "discharge", lam)),
+            "hc_over_hs": h_c / rec["h_s"],
             "step": j + 1, "n_steps": int(sigma.size), "sigma_min": float(sigma[j]),
             "V_o_prototype_ms": v_p, "p_gauge_prototype_kPa": p_gauge / 1e3,
             "V_for_sigma_0_6_ms": v_06, "V_frictionless_ms": v_ideal,

@@ -481,6 +481,12 @@ def cavitation_table(records, scale=STUDY_CAVITATION_SCALE, sigma_limit=hy.SIGMA
     return rows
 
 
+def _prototype_run_discharges(row) -> np.ndarray:
+    """The runs' discharges of a :func:`cavitation_table` row at prototype scale (m²/s)."""
+    q = np.array([float(v) for v in row["q_model_runs"].split(";") if v])
+    return hy.froude_scale(q, "discharge", row["prototype_scale"]) if q.size else q
+
+
 def design_table_text(table) -> str:
     """The design columns of a :func:`cavitation_table` as aligned text lines: per case the
     safe prototype discharge (``=`` the bracketed limit, ``>=`` a lower bound, ``<`` the
@@ -488,10 +494,9 @@ def design_table_text(table) -> str:
     lines = [f"{'case':<16}{'safe q (m²/s)':>16}{'study (m²/s)':>14}{'ratio':>10}"
              "  runs (prototype q, m²/s)"]
     for r in table:
-        q_runs = [float(hy.froude_scale(float(v), "discharge", r["prototype_scale"]))
-                  for v in r["q_model_runs"].split(";") if v]
-        runs = f"{len(q_runs)}, {min(q_runs):.1f}-{max(q_runs):.1f}" if q_runs else "0"
-        if r["safe_bound"] == "below_runs" and q_runs:
+        q_runs = _prototype_run_discharges(r)
+        runs = f"{q_runs.size}, {q_runs.min():.1f}-{q_runs.max():.1f}" if q_runs.size else "0"
+        if r["safe_bound"] == "below_runs" and q_runs.size:
             safe, ratio = f"< {min(q_runs):.1f}", ""
         elif math.isfinite(r["q_safe_prototype_m2s"]):
             op = "=" if r["safe_bound"] == "limit" else ">="
@@ -640,10 +645,9 @@ def _figures(d, records, inc, bl, en, nn, cav, cav_vmax):
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.5), sharex=True, sharey=True)
     for ax, table, v_o in zip(axes, (cav, cav_vmax), ("V_o = q/d (mean)", "V_o = V_max")):
         for row in table:
-            q = [float(v) for v in row["q_model_runs"].split(";") if v]
             s_ = [float(v) for v in row["sigma_min_runs"].split(";") if v]
-            qp = hy.froude_scale(np.array(q), "discharge", STUDY_CAVITATION_SCALE) if q else []
-            line, = ax.plot(qp, s_, "o-", ms=4, label=row["case_id"])
+            line, = ax.plot(_prototype_run_discharges(row), s_, "o-", ms=4,
+                            label=row["case_id"])
             if math.isfinite(row["q_prototype_study_m2s"]):
                 ax.axvline(row["q_prototype_study_m2s"], color=line.get_color(), ls=":", lw=0.8)
         ax.axhline(hy.SIGMA_ONSET, color="r", lw=1.0, label="σ = 0.6")
@@ -673,10 +677,9 @@ def _cavitation_design_chart(path, table):
         return label
 
     for k, row in enumerate(table):
-        q = [float(v) for v in row["q_model_runs"].split(";") if v]
-        qp = hy.froude_scale(np.array(q), "discharge", row["prototype_scale"]) if q else []
-        if len(qp):
-            ax.plot([min(qp), max(qp)], [k, k], "-", color="0.7", lw=6, solid_capstyle="butt",
+        qp = _prototype_run_discharges(row)
+        if qp.size:
+            ax.plot([qp.min(), qp.max()], [k, k], "-", color="0.7", lw=6, solid_capstyle="butt",
                     label=once("discharges run"))
         safe = row["q_safe_prototype_m2s"]
         if math.isfinite(safe):

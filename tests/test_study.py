@@ -190,6 +190,12 @@ def test_cavitation_table_lower_bound_where_sigma_levels_off(tmp_path):
     assert row["method"] == "none" and math.isnan(row["q_model_m2s"])
     assert row["safe_bound"] == "at_least" and row["q_safe_model_m2s"] == 0.8
     assert row["safe_ratio_to_study"] == pytest.approx(0.8 * 12 ** 1.5 / 31.0, rel=1e-9)
+    # the printed runs' range ends on the bound itself: q = 1.5646 m²/s is 65.04 m²/s at
+    # prototype scale, which a run list rounded to 4 digits (1.565) would print as 65.1
+    fine = study.cavitation_table(_group2("G2-H075-2.0", "horizontal", 0.0, 0.075, 2.0,
+                                          [1.2818, 1.5646], [0.70, 0.67]))
+    line = study.design_table_text(fine).splitlines()[1].split()
+    assert line[1:3] == [">=", "65.0"] and line[-1] == "53.3-65.0"
     # a single run is no basis for a bound
     one = study.cavitation_table(recs[:1])[0]
     assert one["safe_bound"] == "" and math.isnan(one["q_safe_model_m2s"])

@@ -466,7 +466,9 @@ def cavitation_table(records, scale=STUDY_CAVITATION_SCALE, sigma_limit=hy.SIGMA
             "step_shape": r0["step_shape"], "incl_H": r0["incl_H"],
             "h_s_prototype_m": hs_p, "slope_H": r0["slope_H"], "prototype_scale": scale,
             "n_runs": len(rs),
-            "q_model_runs": ";".join(f"{v:.4g}" for v in q),
+            # enough digits that the runs' range printed beside the safe discharge (a run's
+            # own q for a lower bound) reads the same number as the safe discharge itself
+            "q_model_runs": ";".join(f"{v:.10g}" for v in q),
             "sigma_min_runs": ";".join(f"{v:.4g}" for v in s),
             "q_model_m2s": q_lim, "q_prototype_m2s": q_proto, "method": method,
             "q_model_study_m2s": st.get("q_model_m2s", math.nan),

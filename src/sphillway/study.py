@@ -499,7 +499,7 @@ def design_table_text(table) -> str:
         q_runs = _prototype_run_discharges(r)
         runs = f"{q_runs.size}, {q_runs.min():.1f}-{q_runs.max():.1f}" if q_runs.size else "0"
         if r["safe_bound"] == "below_runs" and q_runs.size:
-            safe, ratio = f"< {min(q_runs):.1f}", ""
+            safe, ratio = f"< {q_runs.min():.1f}", ""
         elif math.isfinite(r["q_safe_prototype_m2s"]):
             op = "=" if r["safe_bound"] == "limit" else ">="
             safe = f"{op} {r['q_safe_prototype_m2s']:.1f}"

@@ -55,6 +55,20 @@ def test_inception_point_linear_exact():
         pytest.approx((0.2 + 0.1 * 2 / 3, 0.04 - 0.01 * 2 / 3), rel=1e-12)
 
 
+def test_inception_point_skips_an_unreadable_edge():
+    """An edge with d = 0 and δ = nan (a section that could not be read) between δ - d =
+    -0.02 at L = 0.2 and +0.01 at L = 0.4: the crossing is interpolated over the gap, 2/3 of
+    the way from 0.2 to 0.4, d_i = 0.04 - 0.02·2/3; without the skip there is no crossing
+    (nan).  A leading unreadable edge does not count as the first edge either."""
+    L = np.array([0.1, 0.2, 0.3, 0.4, 0.5])
+    d = [0.05, 0.04, 0.0, 0.02, 0.02]
+    delta = [0.01, 0.02, math.nan, 0.03, 0.04]
+    expected = (0.2 + 0.2 * 2 / 3, 0.04 - 0.02 * 2 / 3)
+    assert inception_point(L, d, delta) == pytest.approx(expected, rel=1e-12)
+    assert inception_point(np.r_[0.0, L], [0.0] + d, [math.nan] + delta) == \
+        pytest.approx(expected, rel=1e-12)
+
+
 def test_energy_coefficient_uniform_and_linear():
     """α = ∫v³dy/(V³d): 1 for a uniform profile; for v = k y on [0, d]:
     V = k d/2, ∫v³ = k³d⁴/4, α = (k³d⁴/4)/((kd/2)³ d) = 2."""

@@ -77,11 +77,17 @@ def inception_point(L, depth, delta, tolerance=0.0):
     between the step edges.  ``tolerance`` (m, ≥ 0) accounts for the 0.99 V_max point of a
     fully developed profile lying just below the surface (``0.99^N d`` for a power law, plus
     the kernel smoothing there); :func:`step_edge_analysis` uses one particle spacing.
-    ``(nan, nan)`` if ``δ`` never reaches ``d`` or already has at the first edge."""
+    ``(nan, nan)`` if ``δ`` never reaches ``d`` or already has at the first readable edge.
+    An edge whose ``δ`` or ``d`` is not finite, or whose depth is 0 (a section that could not
+    be read: no time-averaged colour above 0.5 there), is skipped and the crossing is
+    interpolated between the readable edges either side: one unreadable edge is no evidence
+    either way, and stopping at it had lost the inception point of a whole run."""
     if tolerance < 0:
         raise ValueError(f"tolerance must be >= 0, got {tolerance!r}")
     L = np.asarray(L, dtype=float)
     d, dl = np.asarray(depth, dtype=float), np.asarray(delta, dtype=float)
+    ok = np.isfinite(L) & np.isfinite(d) & np.isfinite(dl) & (d > 0)
+    L, d, dl = L[ok], d[ok], dl[ok]
     gap = dl - d + tolerance
     for j in range(1, L.size):
         if gap[j - 1] < 0.0 <= gap[j]:

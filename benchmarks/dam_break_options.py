@@ -51,12 +51,15 @@ def _value(text: str):
 
 def dam_break_case(physics: dict, dx: float = L / 40) -> "sphillway.Case":
     """The engine test's dam break with ``physics`` laid over the defaults, run to the last
-    measured point (T = 3.15)."""
+    measured point (T = 3.15).  A ``lattice`` key in ``physics`` goes to the particles
+    section (the initial lattice is not a physics option)."""
+    physics = dict(physics)
+    lattice = physics.pop("lattice", "cartesian")
     return sphillway.Case.from_dict({
         "case": {"kind": "dam_break"},
         "geometry": {"column_width": L, "column_height": 2 * L, "tank_length": 4 * L,
                      "tank_height": 3 * L},
-        "particles": {"dx": dx}, "physics": physics,
+        "particles": {"dx": dx, "lattice": lattice}, "physics": physics,
         "run": {"t_end": 3.15 / math.sqrt(2 * G / L), "output_interval": 0.05}})
 
 

@@ -115,11 +115,17 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
                  p_rho2, vol, imp)                                          # scratch
 
     ``u_lag, w_lag, rho_lag, p_lag`` is the state the *dissipative* parts of the δ-SPH and
-    Riemann terms act on: the current one, except with the Verlet integrator, which passes the
-    older level ``n-1``.  A dissipative term advanced by the leapfrog
+    Riemann terms and the artificial viscosity act on: the current one, except with the
+    Verlet integrator, which passes the older level ``n-1``.  A dissipative term advanced by the leapfrog
     ``φ^{n+1} = φ^{n-1} + 2Δt D(φ^n)`` is unconditionally unstable (still water blows up in
     0.4 s with δ-SPH and in 20 steps with the Riemann solver); with ``D(φ^{n-1})`` each
     leapfrog chain takes a forward-Euler step of ``2Δt``, stable for ``2Δt c/h`` well below 1.
+    The artificial viscosity on level ``n`` is not time-converged at CFL 0.3 either: the
+    Koshizuka & Oka dam break with ``α = 0.5`` read its front 4-7 % behind the symplectic
+    integrator's and with ``α ≥ 0.7`` stopped at the density guard; on level ``n-1`` Verlet
+    and symplectic agree within 0.1 % (``tests/test_dam_break.py``).  The laminar term
+    (``ν = 10⁻⁶`` m²/s, far too weak to matter) stays on level ``n``, and the SPS stress is
+    lagged anyway.
     The Riemann star state is split accordingly into its impedance-weighted means (current
     state) and its jumps ``Z_a Z_b (U_a - U_b)`` and ``P_a - P_b`` (lagged state),
     :func:`~sphillway.equations.riemann_star_state_split`; with the current state passed as
@@ -300,9 +306,11 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
                         fp += tensile_correction(m_b, w_ab * inv_w_dx, tens_a,
                                                  tensile_stress(p_rho2[b]))
                     if use_artificial:
+                        # dissipative: on the lagged velocities (level n-1 with Verlet)
+                        udotr_lag = (ul_a - u_lag[b]) * dx + (wl_a - w_lag[b]) * dz
                         fp += artificial_viscosity(m_b, alpha, h, c_a,
                                                    sound_speed(rho[b], rho0, c0),
-                                                   inv_rho_sum, udotr, inv_r2eta)
+                                                   inv_rho_sum, udotr_lag, inv_r2eta)
                     acc_x += fp * mx
                     acc_z += fp * mz
                     if use_laminar:
@@ -635,9 +643,11 @@ def make_pair_interaction(kernel: str, viscosity: str, density_term: str = "none
                             fp += tensile_correction(1.0, w_ab * inv_w_dx, tens_a,
                                                      tensile_stress(p_rho2[b]))
                         if use_artificial:
+                            # dissipative: on the lagged velocities (level n-1 with Verlet)
+                            udotr_lag = (ul_a - u_lag[b]) * dx + (wl_a - w_lag[b]) * dz
                             fp += artificial_viscosity(1.0, alpha, h,
                                                        c_a, sound_speed(rho_b, rho0, c0),
-                                                       inv_rho_sum, udotr, inv_r2eta)
+                                                       inv_rho_sum, udotr_lag, inv_r2eta)
                         fx = fp * mgx
                         fz = fp * mgz
                         if use_laminar:

@@ -116,16 +116,16 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
 
     ``u_lag, w_lag, rho_lag, p_lag`` is the state the *dissipative* parts of the δ-SPH and
     Riemann terms and the artificial viscosity act on: the current one, except with the
-    Verlet integrator, which passes the older level ``n-1``.  A dissipative term advanced by the leapfrog
-    ``φ^{n+1} = φ^{n-1} + 2Δt D(φ^n)`` is unconditionally unstable (still water blows up in
-    0.4 s with δ-SPH and in 20 steps with the Riemann solver); with ``D(φ^{n-1})`` each
-    leapfrog chain takes a forward-Euler step of ``2Δt``, stable for ``2Δt c/h`` well below 1.
-    The artificial viscosity on level ``n`` is not time-converged at CFL 0.3 either: the
-    Koshizuka & Oka dam break with ``α = 0.5`` read its front 4-7 % behind the symplectic
-    integrator's and with ``α ≥ 0.7`` stopped at the density guard; on level ``n-1`` Verlet
-    and symplectic agree within 0.1 % (``tests/test_dam_break.py``).  The laminar term
-    (``ν = 10⁻⁶`` m²/s, far too weak to matter) stays on level ``n``, and the SPS stress is
-    lagged anyway.
+    Verlet integrator, which passes the older level ``n-1``.  A dissipative term advanced by
+    the leapfrog ``φ^{n+1} = φ^{n-1} + 2Δt D(φ^n)`` is unconditionally unstable (still water
+    blows up in 0.4 s with δ-SPH and in 20 steps with the Riemann solver); with
+    ``D(φ^{n-1})`` each leapfrog chain takes a forward-Euler step of ``2Δt``, stable for
+    ``2Δt c/h`` well below 1.  The artificial viscosity on level ``n`` is not converged in
+    time at CFL 0.3 either: the Koshizuka & Oka dam break with ``α = 0.5`` read its front
+    4-7 % behind the symplectic integrator's and with ``α ≥ 0.7`` stopped at the density
+    guard; on level ``n-1`` Verlet and symplectic agree within 0.1 %
+    (``tests/test_dam_break.py``).  The laminar term (``ν = 10⁻⁶`` m²/s, far too weak to
+    matter) stays on level ``n``; the SPS stress, lagged by one evaluation, is on ``n-1``.
     The Riemann star state is split accordingly into its impedance-weighted means (current
     state) and its jumps ``Z_a Z_b (U_a - U_b)`` and ``P_a - P_b`` (lagged state),
     :func:`~sphillway.equations.riemann_star_state_split`; with the current state passed as

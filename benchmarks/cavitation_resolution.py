@@ -46,6 +46,11 @@ def load_group2(folder: Path) -> dict:
     return tasks
 
 
+def _floats(values) -> list:
+    """JSON numbers as floats, null (an edge with no reading) as nan."""
+    return [float("nan") if v is None else float(v) for v in values]
+
+
 def edge_series(result: dict) -> dict:
     """Per step edge: σ with q/d and with V_max (prototype), q/d (model, m/s) and the lowest
     time-averaged face pressure (model, Pa) over the tread and riser gauges."""
@@ -56,10 +61,10 @@ def edge_series(result: dict) -> dict:
         values = [v for face in ("tread", "riser") for v in faces[face]["p"]
                   if v is not None and np.isfinite(v)]
         p_min.append(min(values) if values else float("nan"))
-    return {"L": [float(v) for v in a["steps"]["L"]],
-            "sigma": [float(v) for v in cav["sigma_min_prototype_steps"]],
-            "sigma_vmax": [float(v) for v in cav["sigma_min_prototype_steps_vmax"]],
-            "V_mean": [float(v) for v in a["steps"]["V_mean"]],
+    return {"L": _floats(a["steps"]["L"]),
+            "sigma": _floats(cav["sigma_min_prototype_steps"]),
+            "sigma_vmax": _floats(cav["sigma_min_prototype_steps_vmax"]),
+            "V_mean": _floats(a["steps"]["V_mean"]),
             "p_min_model": p_min,
             "prototype_scale": float(cav["prototype_scale"])}
 

@@ -27,28 +27,19 @@ from pathlib import Path
 
 import numpy as np
 
-from sphillway.study import record_from_result
+from sphillway.study import record_from_result, results_from_folder
 
 
 def load_group2(folder: Path) -> dict:
     """Finished group-2 task JSONs of a folder, keyed by (case id, target h_c/h_s)."""
     tasks = {}
-    for path in sorted(folder.glob("*.json")):
-        try:
-            result = json.loads(path.read_text())
-        except (json.JSONDecodeError, UnicodeDecodeError):
-            continue
-        rec = record_from_result(result) if isinstance(result, dict) else None
+    for result in results_from_folder(folder):
+        rec = record_from_result(result)
         if rec is None or rec["group"] != 2:
             continue
         key = (rec["case_id"], round(float(result["parameters"]["hc_over_hs_target"]), 4))
         tasks[key] = result
     return tasks
-
-
-def _floats(values) -> list:
-    """JSON numbers as floats, null (an edge with no reading) as nan."""
-    return [float("nan") if v is None else float(v) for v in values]
 
 
 def edge_series(result: dict) -> dict:
@@ -61,10 +52,11 @@ def edge_series(result: dict) -> dict:
         values = [v for face in ("tread", "riser") for v in faces[face]["p"]
                   if v is not None and np.isfinite(v)]
         p_min.append(min(values) if values else float("nan"))
-    return {"L": _floats(a["steps"]["L"]),
-            "sigma": _floats(cav["sigma_min_prototype_steps"]),
-            "sigma_vmax": _floats(cav["sigma_min_prototype_steps_vmax"]),
-            "V_mean": _floats(a["steps"]["V_mean"]),
+    # np.asarray(..., float) reads JSON null (an edge with no reading) as nan
+    return {"L": np.asarray(a["steps"]["L"], dtype=float).tolist(),
+            "sigma": np.asarray(cav["sigma_min_prototype_steps"], dtype=float).tolist(),
+            "sigma_vmax": np.asarray(cav["sigma_min_prototype_steps_vmax"], dtype=float).tolist(),
+            "V_mean": np.asarray(a["steps"]["V_mean"], dtype=float).tolist(),
             "p_min_model": p_min,
             "prototype_scale": float(cav["prototype_scale"])}
 

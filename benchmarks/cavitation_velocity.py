@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from sphillway import hydraulics as hy
-from sphillway.study import record_from_result
+from sphillway.study import record_from_result, results_from_folder
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -73,12 +73,8 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     rows = []
     for folder in args.folders:
-        for p in sorted(Path(folder).glob("*.json")):
-            try:
-                res = json.loads(p.read_text())
-            except (OSError, json.JSONDecodeError):
-                continue
-            if not isinstance(res, dict) or res.get("status") != "done":
+        for res in results_from_folder(folder):
+            if res.get("status") != "done":
                 continue
             row = edge_row(res)
             if row is not None:

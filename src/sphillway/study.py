@@ -41,7 +41,7 @@ import numpy as np
 
 from . import hydraulics as hy
 
-__all__ = ["STUDY_FITS", "records_from_folder", "fit_power_law", "inception_fits",
+__all__ = ["STUDY_FITS", "records_from_folder", "results_from_folder", "fit_power_law", "inception_fits",
            "boundary_layer_fits", "energy_loss_fits", "power_law_n_by_position",
            "literature_comparison", "cavitation_table", "aggregate", "STUDY_CAVITATION_SCALE",
            "record_from_result", "predict", "study_cavitation", "N_BINS", "REFERENCE_VELOCITIES",
@@ -118,10 +118,9 @@ def _sigma_vmax(cav, steps):
     return float(np.nanmin(r)) if np.isfinite(r).any() else math.nan
 
 
-def records_from_folder(folder) -> list[dict]:
-    """Study records of the finished stepped-spillway task JSONs in ``folder`` (sorted by
-    name; ``sweep.json`` and unreadable files are ignored)."""
-    out = []
+def results_from_folder(folder):
+    """The task JSONs in ``folder`` as dicts, sorted by name (``sweep.json``, unreadable files
+    and JSONs that are not objects are skipped); finished or not."""
     for p in sorted(Path(folder).glob("*.json")):
         if p.name == "sweep.json":
             continue
@@ -129,10 +128,15 @@ def records_from_folder(folder) -> list[dict]:
             res = json.loads(p.read_text())
         except (OSError, ValueError):
             continue
-        rec = record_from_result(res) if isinstance(res, dict) else None
-        if rec is not None:
-            out.append(rec)
-    return out
+        if isinstance(res, dict):
+            yield res
+
+
+def records_from_folder(folder) -> list[dict]:
+    """Study records of the finished stepped-spillway task JSONs in ``folder`` (sorted by
+    name; ``sweep.json`` and unreadable files are ignored)."""
+    records = (record_from_result(res) for res in results_from_folder(folder))
+    return [rec for rec in records if rec is not None]
 
 
 def _derived(r):

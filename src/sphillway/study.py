@@ -41,8 +41,8 @@ import numpy as np
 
 from . import hydraulics as hy
 
-__all__ = ["STUDY_FITS", "records_from_folder", "results_from_folder", "fit_power_law", "inception_fits",
-           "boundary_layer_fits", "energy_loss_fits", "power_law_n_by_position",
+__all__ = ["STUDY_FITS", "records_from_folder", "results_from_folder", "fit_power_law",
+           "inception_fits", "boundary_layer_fits", "energy_loss_fits", "power_law_n_by_position",
            "literature_comparison", "cavitation_table", "aggregate", "STUDY_CAVITATION_SCALE",
            "record_from_result", "predict", "study_cavitation", "N_BINS", "REFERENCE_VELOCITIES",
            "design_table_text"]

@@ -202,6 +202,7 @@ def test_cavitation_table_lower_bound_where_sigma_levels_off(tmp_path):
     # the design chart is drawn from the table, and the CSV carries the design columns
     study.aggregate(tmp_path, tmp_path / "study", records=recs)
     assert (tmp_path / "study" / "cavitation_design.png").is_file()
+    assert (tmp_path / "study" / "cavitation_design_vmax.png").is_file()
     with open(tmp_path / "study" / "cavitation_table.csv") as fh:
         row = next(csv.DictReader(fh))
     assert (row["safe_bound"], float(row["q_safe_model_m2s"])) == ("at_least", 0.8)

@@ -21,8 +21,9 @@ finished stepped-spillway runs and writes, in ``<folder>/study/``:
   Both also give the *safe* discharge the runs show without extrapolation: the limit where
   two runs bracket it, else the largest run as a lower bound (``safe_bound``);
 * the design charts ``inception.png``, ``boundary_layer.png``, ``energy_loss.png``,
-  ``power_law_N.png``, ``cavitation.png`` and ``cavitation_design.png`` (the safe prototype
-  discharge of every group-2 case beside the study's; matplotlib, Agg).
+  ``power_law_N.png``, ``cavitation.png``, ``cavitation_design.png`` (the safe prototype
+  discharge of every group-2 case beside the study's; matplotlib, Agg) and
+  ``cavitation_design_vmax.png`` (the same with ``V_max`` as reference velocity).
 
 Fits are least squares in log space (:func:`sphillway.hydraulics.power_law_regression`); a
 regressor that does not vary among the points (e.g. one chute slope only) is left out and the
@@ -664,6 +665,8 @@ def _figures(d, records, inc, bl, en, nn, cav, cav_vmax):
     files.append(_save(fig, d / "cavitation.png"))
     if cav:
         files.append(_cavitation_design_chart(d / "cavitation_design.png", cav))
+    if cav_vmax:
+        files.append(_cavitation_design_chart(d / "cavitation_design_vmax.png", cav_vmax))
     return files
 
 

@@ -3,17 +3,20 @@ the step edge where σ is lowest, and the velocity σ = 0.6 would need there.
 
 At prototype scale the cavitation index of a step edge (SPEC §3, ``sphillway.hydraulics.
 cavitation_index``) is ``σ = 2 (P_atm + p - P_v) / (ρ V_o²)`` with ``p`` the gauge pressure
-of the face's lowest Oger gauge and ``V_o`` the edge's mean velocity ``q/d``.  For every
-finished group-2 task JSON in the folders given this script takes the step with the lowest σ
-(``analysis.cavitation.sigma_min_prototype_steps``), recovers ``p`` from σ and ``V_o``
-(``p = σ ρ V_o²/2 - (P_atm - P_v)``), and gives the velocity at which σ would be 0.6 with
-that pressure, ``V_0.6 = sqrt(2 (P_atm + p - P_v) / (0.6 ρ))``.  It also gives the velocity
-of a frictionless flow there, ``sqrt(2 g (z_crest + H_o - z_edge))`` at prototype scale (the
-crest's specific energy ``H_o = 1.5 h_c`` above the crest), to show how far the chute is from
-its energy bound.  Reads the JSONs only (no HDF5).
+of the face's lowest Oger gauge and ``V_o`` the edge's mean velocity ``q/d`` (or, with
+``--reference max``, the edge profile's peak velocity ``V_max``). For every finished group-2
+task JSON in the folders given this script takes the step with the lowest σ
+(``analysis.cavitation.sigma_min_prototype_steps``, ``..._steps_vmax`` with ``V_max``),
+recovers ``p`` from σ and ``V_o`` (``p = σ ρ V_o²/2 - (P_atm - P_v)``), and gives the
+velocity at which σ would be 0.6 with that pressure, ``V_0.6 = sqrt(2 (P_atm + p - P_v) /
+(0.6 ρ))``. It also gives the velocity of a frictionless flow there, ``sqrt(2 g (z_crest +
+H_o - z_edge))`` at prototype scale (the crest's specific energy ``H_o = 1.5 h_c`` above the
+crest), to show how far the chute is from its energy bound. Reads the JSONs only (no HDF5).
 
     python benchmarks/cavitation_velocity.py docs/study_cavitation_sharp \\
         --out benchmarks/results/cavitation_velocity_sharp
+    python benchmarks/cavitation_velocity.py docs/study_cavitation_sharp --reference max \\
+        --out benchmarks/results/cavitation_velocity_sharp_vmax
 
 Writes OUT.csv (one row per task) and OUT.json (the rows and the command).
 """
@@ -35,19 +38,28 @@ from sphillway.study import record_from_result, results_from_folder
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def edge_row(result: dict) -> dict | None:
-    """The row of one finished group-2 task JSON, or None for any other task."""
+#: reference velocity -> (per-step σ key of ``analysis.cavitation``, velocity key of ``steps``)
+REFERENCES = {"mean": ("sigma_min_prototype_steps", "V_mean"),
+              "max": ("sigma_min_prototype_steps_vmax", "V_max")}
+
+
+def edge_row(result: dict, reference: str = "mean") -> dict | None:
+    """The row of one finished group-2 task JSON, or None for any other task; ``reference``
+    is the index's reference velocity, ``"mean"`` (``q/d``) or ``"max"`` (``V_max``)."""
+    sigma_key, velocity_key = REFERENCES[reference]
     rec = record_from_result(result)
     if rec is None or rec["group"] != 2:
         return None
     a = result["analysis"]
     cav, steps = a["cavitation"], a["steps"]
     lam = float(cav["prototype_scale"])
-    sigma = np.asarray(cav["sigma_min_prototype_steps"], dtype=float)
+    if sigma_key not in cav:
+        return None
+    sigma = np.asarray(cav[sigma_key], dtype=float)
     if not np.isfinite(sigma).any():
         return None
     j = int(np.nanargmin(sigma))
-    v_model = float(steps["V_mean"][j])
+    v_model = float(steps[velocity_key][j])
     v_p = float(hy.froude_scale(v_model, "velocity", lam))
     rho = hy.RHO_WATER
     p_gauge = sigma[j] * rho * v_p ** 2 / 2.0 - (hy.P_ATM - hy.P_VAPOUR)
@@ -57,7 +69,8 @@ def edge_row(result: dict) -> dict | None:
     crest_z = float(result.get("parameters", {}).get("crest_height", math.nan))  # flume floor z = 0
     drop = (crest_z - float(steps["z"][j])) if math.isfinite(crest_z) else math.nan
     v_ideal = math.sqrt(2.0 * hy.G * lam * (drop + 1.5 * h_c)) if math.isfinite(drop) else math.nan
-    return {"task": rec["task"], "case_id": rec["case_id"], "q_model_m2s": q,
+    return {"task": rec["task"], "case_id": rec["case_id"], "reference_velocity": reference,
+            "q_model_m2s": q,
             "q_prototype_m2s": float(hy.froude_scale(q, "discharge", lam)),
             "hc_over_hs": h_c / rec["h_s"],
             "step": j + 1, "n_steps": int(sigma.size), "sigma_min": float(sigma[j]),
@@ -70,13 +83,15 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("folders", nargs="+", help="folders of task JSONs")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "cavitation_velocity"))
+    ap.add_argument("--reference", choices=sorted(REFERENCES), default="mean",
+                    help="the index's reference velocity: mean (q/d, default) or max (V_max)")
     args = ap.parse_args(argv)
     rows = []
     for folder in args.folders:
         for res in results_from_folder(folder):
             if res.get("status") != "done":
                 continue
-            row = edge_row(res)
+            row = edge_row(res, args.reference)
             if row is not None:
                 rows.append(row)
     if not rows:

@@ -12,7 +12,9 @@ relations at the simulated crest discharge.  One simulation at a time.
 
 Writes to ``--out`` (default ``benchmarks/results/validation``): ``meireles_matos[_TAG].csv``
 (one row per run), ``.json`` (everything, with the step-edge tables) and ``.png``
-(d(L), δ(L) and the inception point; N; ΔH/H_o against L/L_i).  ``--import`` adds runs made
+(d(L), δ(L) and the inception point; N; ΔH/H_o against L/L_i).  The CSV gives the
+inception point read on the colour depth (``L_i_*``, ``d_i_*``) and on the equivalent depth
+``d_eq`` (``L_i_eq_*``, ``d_i_eq_*``).  ``--import`` adds runs made
 with ``run_spillway`` instead of repeating them.
 """
 
@@ -28,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from sphillway import hydraulics as hy
+from sphillway.analysis.profiles import inception_point
 from sphillway.validation import SCHEMES, meireles_matos as mm
 from sphillway.validation.common import DEFAULT_SCHEME, jsonable, write_csv, write_json
 
@@ -45,6 +48,14 @@ def row_of(res):
         v = res.get(key, default)
         return default if v is None else v
 
+    if "L_i_eq_error" not in res and "d_eq" in res.get("steps", {}):
+        # a result from before the thirty-second session: read the d_eq inception point
+        # from its step table, as analyse_spillway now does (no thirds: those need the frames)
+        st = res["steps"]
+        L_eq, d_eq = inception_point(*(np.array(st[k], float) for k in ("L", "d_eq", "delta")),
+                                     res["dx"])
+        res = {**res, "L_i_eq_error": L_eq / res["L_i_ref"] - 1 if math.isfinite(L_eq) else None,
+               "d_i_eq_error": d_eq / res["d_i_ref"] - 1 if math.isfinite(d_eq) else None}
     return {
         "dx_m": res["dx"], "scheme": res["scheme"], "hc_over_hs": e["hc_over_hs"],
         "q_exp_m2s": e["q_exp_m2s"], "q_sim_m2s": g("q", math.nan),
@@ -59,6 +70,10 @@ def row_of(res):
         "L_i_study_m": e["L_i_sph_2013"], "L_i_study_error_pct": 100 * (e["L_i_sph_2013"] / e["L_i_exp_m"] - 1),
         "d_i_m": g("d_i", math.nan), "d_i_ref_m": g("d_i_ref", math.nan),
         "d_i_error_pct": 100 * g("d_i_error", math.nan),
+        "L_i_eq_error_pct": 100 * g("L_i_eq_error", math.nan),
+        "L_i_eq_error_thirds_pct": ";".join(
+            f"{100 * v:+.1f}" for v in g("L_i_eq_error_windows", []) if v is not None),
+        "d_i_eq_error_pct": 100 * g("d_i_eq_error", math.nan),
         "d_i_study_m": e["d_i_sph_2013"], "d_i_study_error_pct": 100 * (e["d_i_sph_2013"] / e["d_i_exp_m"] - 1),
         "d_L_error_max_pct": 100 * g("d_error_max", math.nan), "N_mean": g("N_mean", math.nan),
         "A": g("A", math.nan), "A_r": g("A_r", math.nan),
@@ -83,15 +98,25 @@ def figure(results, path):
         LL = np.linspace(0, L[-1], 100)
         ax[0].plot(LL, r["d_i_ref"] * hy.depth_ratio_meireles_matos_2009(LL, r["L_i_ref"]), "-",
                    color=c, lw=0.6)
-        if r["L_i"] is not None and math.isfinite(r["L_i"]):
+        if "d_eq" in st:
+            ax[0].plot(L, np.array(st["d_eq"], dtype=float), "v--", color=c, ms=3, lw=0.7)
+        has_li = r["L_i"] is not None and math.isfinite(r["L_i"])
+        L_eq = st.get("L_i_eq")  # None: not found, or a result from before the d_eq reading
+        if has_li:
             ax[0].plot(r["L_i"], r["d_i"], "*", color=c, ms=12, mec="k")
+        if L_eq is not None and math.isfinite(L_eq):
+            ax[0].plot(L_eq, st["d_i_eq"], "X", color=c, ms=9, mec="k")
         ax[0].plot(r["L_i_ref"], r["d_i_ref"], "P", color=c, ms=9, mec="k")
         ax[1].plot(L, np.array(st["N"], dtype=float), "o-", color=c, ms=3, label=lab)
-        if r["L_i"] is not None and math.isfinite(r["L_i"]):
+        if has_li:
             ax[2].plot(L / r["L_i"], st["dH_Ho"], "o", color=c, ms=3, label=f"{lab}, A = {r['A']:.3f}")
+        elif L_eq is not None and math.isfinite(L_eq):  # no colour-depth inception point
+            ax[2].plot(L / L_eq, st["dH_Ho"], "o", color=c, ms=3, mfc="none",
+                       label=f"{lab}, L_i read on d_eq")
     ax[0].set_xlabel("L (m)")
-    ax[0].set_ylabel("d (o), δ (s) (m)")
-    ax[0].set_title("lines: Meireles & Matos d(L); +: their (L_i, d_i); *: simulated", fontsize=8)
+    ax[0].set_ylabel("d (o), d_eq (v), δ (s) (m)")
+    ax[0].set_title("lines: Meireles & Matos d(L); +: their (L_i, d_i); simulated *: on d, "
+                    "X: on d_eq", fontsize=8)
     ax[0].legend(fontsize=6)
     ax[1].axhspan(4.4, 6.3, color="0.9", label="study: N 4.4-6.3")
     ax[1].set_xlabel("L (m)")

@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 from synthetic_fields import DX, H, RHO0, lattice
 
-from sphillway.analysis import (HydraulicGeometry, add_analyze_arguments, analyze_file,
-                                minimum_cavitation_index, run_analyze, select_frames)
+from sphillway.analysis import (HydraulicGeometry, Sampler, add_analyze_arguments, analyze_file,
+                                minimum_cavitation_index, read_output, run_analyze,
+                                select_frames, step_edge_analysis)
 
 THETA = math.atan(0.5)
 SPILLWAY = {
@@ -88,6 +89,25 @@ def test_analyze_spillway_file(tmp_path):
     reached = np.array(st["delta"]) >= np.array(st["d"]) - DX  # within one spacing of d
     j = int(np.argmax(reached))
     assert 0 < j and st["L"][j - 1] < on_disk["inception_point"]["L_i"] <= st["L"][j]
+    # the same reading on the equivalent depth d_eq, by hand from the step table.  In this
+    # fixture d_eq (∫ c dy, 0.047 m) stands above the colour depth (0.040 m) and δ grows only
+    # to 0.036 m, so δ never comes within one spacing of d_eq: no inception point on d_eq,
+    # where the colour reading finds one at the second edge
+    gap = np.array(st["delta"]) - np.array(st["d_eq"]) + DX
+    assert np.all(gap < 0)
+    assert on_disk["inception_point"]["L_i_equivalent_depth"] is None  # NaN in the JSON
+    assert on_disk["inception_point"]["L_i"] is not None
+    # with a wider tolerance (0.015 m) δ does reach d_eq, between the second and third edges:
+    # step_edge_analysis's d_eq reading against the linear interpolation by hand
+    out = read_output(path)
+    steps, _ = step_edge_analysis(out.frames, out.geometry, Sampler(out.h, out.mass, out.rho0,
+                                  out.kernel), out.dx, 0.1, tolerance=0.015)
+    gap = np.array(steps["delta"]) - np.array(steps["d_eq"]) + 0.015
+    j = int(np.argmax(gap >= 0))
+    assert j == 2 and gap[1] < 0
+    by_hand = steps["L"][1] - gap[1] * (steps["L"][2] - steps["L"][1]) / (gap[2] - gap[1])
+    assert steps["L_i_eq"] == pytest.approx(by_hand, rel=1e-12)
+    assert steps["L"][1] < steps["L_i_eq"] < steps["L"][2]
     assert on_disk["energy_loss"]["A"] > 0
     # the cavitation index with either reference velocity, from the gauge pressures by hand
     cav = on_disk["cavitation"]

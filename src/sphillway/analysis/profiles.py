@@ -118,6 +118,13 @@ def step_edge_analysis(frames, geometry, sampler, dx, H_o, g=hy.G, tolerance=Non
     lists, one entry per edge, plus the inception point ``L_i, d_i`` and the energy-loss
     fit ``A, A_r`` (on ``L/L_i``); ``profiles`` the :class:`SectionProfile` objects.
     ``tolerance`` of :func:`inception_point` defaults to ``dx``.
+
+    ``L_i_eq, d_i_eq``: the inception point read on the equivalent clear-water depth
+    ``d_eq = ∫ c dy`` instead of the colour-0.5 depth ``d``.  ``d`` stays the analysis's depth
+    (SPEC §3); at a resolved free surface the two differ by about half a spacing, but on a
+    coarse or disordered one the colour level stands above the water and ``L_i`` read on it
+    can be set by that, not by the boundary layer (docs/validation.md, thirty-first and
+    thirty-second sessions).
     """
     theta = geometry.chute_angle
     cols = {k: [] for k in ("L", "x", "z", "q", "d", "d_highest", "d_eq", "V_max", "delta",
@@ -143,5 +150,8 @@ def step_edge_analysis(frames, geometry, sampler, dx, H_o, g=hy.G, tolerance=Non
             cols[k].append(float(v))
     L_i, d_i = inception_point(cols["L"], cols["d"], cols["delta"],
                                dx if tolerance is None else tolerance)
+    L_i_eq, d_i_eq = inception_point(cols["L"], cols["d_eq"], cols["delta"],
+                                     dx if tolerance is None else tolerance)
     A, r = energy_loss_slope(np.array(cols["L"]) / L_i, cols["dH_Ho"]) if L_i > 0 else (math.nan,) * 2
-    return {**cols, "L_i": L_i, "d_i": d_i, "A": A, "A_r": r}, profiles
+    return {**cols, "L_i": L_i, "d_i": d_i, "L_i_eq": L_i_eq, "d_i_eq": d_i_eq,
+            "A": A, "A_r": r}, profiles

@@ -7,7 +7,8 @@ What is computed depends on ``geometry.kind`` in the file (SPEC §3):
   (``crest_boundary_layer``: free-slip walls have none; ISO 4374's ``δ*/L = 0.003``);
 * ``stepped_spillway``: all of the above plus, at every step edge, depth, velocity profile,
   ``δ``, ``N``, ``α``, ``H`` and ``ΔH/H_o``; the inception point with the empirical relations
-  of SPEC §4 for comparison; the energy-loss constant ``A``; step-face pressures and the
+  of SPEC §4 for comparison (and read on the equivalent depth ``d_eq``,
+  ``L_i_equivalent_depth``); the energy-loss constant ``A``; step-face pressures and the
   cavitation index at model and prototype scale, with the mean velocity ``q/d`` of each step
   edge as reference velocity ``V_o`` (``sigma_*``) and with the profile's ``V_max``
   (``sigma_*_vmax``);
@@ -126,7 +127,8 @@ def _spillway(out, sampler, gauge, gauge_height, scale):
     q, h_c = res["critical_section"]["q"], res["critical_section"]["h_c"]
     steps, profiles = step_edge_analysis(out.frames, geo, sampler, out.dx,
                                          res["upstream_head"]["H_o"])
-    res["steps"] = {k: v for k, v in steps.items() if k not in ("L_i", "d_i", "A", "A_r")}
+    res["steps"] = {k: v for k, v in steps.items()
+                    if k not in ("L_i", "d_i", "L_i_eq", "d_i_eq", "A", "A_r")}
     theta, h_s, l_s, inc = geo.chute_angle, geo.h_s, geo.l_s, geo.step_inclination
     emp_L, emp_d, onset = {}, {}, {}
     if q > 0 and h_s > 0:
@@ -151,6 +153,8 @@ def _spillway(out, sampler, gauge, gauge_height, scale):
     res["flow_regime"] = {"h_c_over_h_s": h_c / h_s, "skimming_onset_h_c_over_h_s": onset,
                           "roughness_froude": float(hy.roughness_froude(q, theta, h_s)) if q > 0 else math.nan}
     res["inception_point"] = {"L_i": steps["L_i"], "d_i": steps["d_i"],
+                              "L_i_equivalent_depth": steps["L_i_eq"],
+                              "d_i_equivalent_depth": steps["d_i_eq"],
                               "L_i_empirical": emp_L, "d_i_empirical": emp_d}
     res["energy_loss"] = {"A": steps["A"], "r": steps["A_r"], "A_published": hy.ENERGY_LOSS_A}
     gauge_p = [step_face_pressures(out.frames, geo, k, gauge, out.h, box_height=gauge_height)
@@ -266,6 +270,9 @@ def _plot_spillway(out, res, profiles, d):
     ax.plot(L, st["delta"], "ms-", label="boundary layer δ")
     if math.isfinite(ip["L_i"]):
         ax.plot(ip["L_i"], ip["d_i"], "y*", ms=15, mec="k", label=f"inception L_i = {ip['L_i']:.3f} m")
+    if math.isfinite(ip["L_i_equivalent_depth"]):
+        ax.plot(ip["L_i_equivalent_depth"], ip["d_i_equivalent_depth"], "g*", ms=11, mec="k",
+                label=f"on d_eq: L_i = {ip['L_i_equivalent_depth']:.3f} m")
     ax.set_xlabel("L (m)")
     ax.set_ylabel("depth (m)")
     ax.set_ylim(bottom=0.0)

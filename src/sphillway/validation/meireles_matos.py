@@ -119,10 +119,12 @@ def analyse_spillway(path, t_from, t_to=math.inf, q_ref=None, *, tolerance=None,
     ``d_error_max`` (the largest ``|d/d_ref - 1|`` there, ``d_ref`` from the relation with
     the reference ``L_i``, ``d_i``); ``N`` (per edge up to inception) and ``N_mean``;
     ``A``, ``A_r``; ``L_i_error_windows``, ``d_i_error_windows``: the same errors from each of
-    ``sub_windows`` consecutive, equal parts of the frames (none if 0).  δ(L) and d(L) run
-    nearly parallel near the inception point, so a few per cent in either moves ``L_i`` by a
-    step length: at dx = 0.005 m the thirds of one 2 s window gave L_i -37 ... -25 %
-    (docs/validation.md)."""
+    ``sub_windows`` consecutive, equal parts of the frames (none if 0).  ``L_i_eq``, ``d_i_eq``
+    with ``L_i_eq_error``, ``d_i_eq_error`` and ``L_i_eq_error_windows``: the inception point
+    read on the equivalent depth ``d_eq`` (:func:`~sphillway.analysis.step_edge_analysis`).
+    δ(L) and d(L) run nearly parallel near the inception point, so a few per cent in either
+    moves ``L_i`` by a step length: at dx = 0.005 m the thirds of one 2 s window gave L_i
+    -37 ... -25 % (docs/validation.md)."""
     idx = frame_window(path, t_from, t_to)
     if not idx:
         raise ValueError(f"{path}: no frame between t = {t_from} and {t_to} s")
@@ -143,14 +145,19 @@ def analyse_spillway(path, t_from, t_to=math.inf, q_ref=None, *, tolerance=None,
     d_ref = d_i_ref * hy.depth_ratio_meireles_matos_2009(L, L_i_ref)
     d_err = np.abs(d / d_ref - 1.0)
     N = np.array(steps["N"])
-    li_win, di_win = [], []
+
+    def rel(v, ref):
+        return v / ref - 1.0 if math.isfinite(v) else math.nan
+
+    li_win, di_win, li_eq_win = [], [], []
     for part in (np.array_split(np.arange(len(frames)), sub_windows) if sub_windows else []):
         if part.size == 0:
             continue
         st, _ = step_edge_analysis([frames[k] for k in part], geo, sampler, dx, uh["H_o"],
                                    tolerance=tolerance)
-        li_win.append(st["L_i"] / L_i_ref - 1.0 if math.isfinite(st["L_i"]) else math.nan)
-        di_win.append(st["d_i"] / d_i_ref - 1.0 if math.isfinite(st["d_i"]) else math.nan)
+        li_win.append(rel(st["L_i"], L_i_ref))
+        di_win.append(rel(st["d_i"], d_i_ref))
+        li_eq_win.append(rel(st["L_i_eq"], L_i_ref))
     res = {
         "path": str(path), "dx": dx, "t_from": frames[0].time, "t_to": frames[-1].time,
         "n_frames": len(frames), "q": q, "q_ref": q_ref, "q_error": q / q_ref - 1.0,
@@ -161,8 +168,11 @@ def analyse_spillway(path, t_from, t_to=math.inf, q_ref=None, *, tolerance=None,
         "depth_sections": cs["depth_sections"], "froude_sections": cs["froude_sections"],
         "x_critical": cs["x_critical"], "H_o": uh["H_o"], "h_o": uh["h_o"],
         "L_i": L_i, "d_i": d_i, "L_i_ref": L_i_ref, "d_i_ref": d_i_ref,
-        "L_i_error": L_i / L_i_ref - 1.0 if math.isfinite(L_i) else math.nan,
-        "d_i_error": d_i / d_i_ref - 1.0 if math.isfinite(d_i) else math.nan,
+        "L_i_error": rel(L_i, L_i_ref), "d_i_error": rel(d_i, d_i_ref),
+        "L_i_eq": steps["L_i_eq"], "d_i_eq": steps["d_i_eq"],
+        "L_i_eq_error": rel(steps["L_i_eq"], L_i_ref),
+        "d_i_eq_error": rel(steps["d_i_eq"], d_i_ref),
+        "L_i_eq_error_windows": li_eq_win,
         "d_ref": d_ref.tolist(), "d_error_max": float(np.max(d_err[up])) if up.any() else math.nan,
         "d_ratio": (d / d_i).tolist() if math.isfinite(d_i) else [math.nan] * d.size,
         "N": N.tolist(),

@@ -67,8 +67,10 @@ def main(argv=None) -> int:
         L, d, dl, v, dh = (math.nan if x is None else x for x in row)
         print(f"  {k:4d}  {L:6.3f}  {d:6.4f}  {dl:9.4f}  {v:12.3f}  {dh:6.3f}")
     L_i = res.get("L_i")
-    print(f"inception point: L_i = {L_i if L_i is None else round(L_i, 3)} m, Meireles & Matos "
-          f"5.25 F*^0.95 K_s = {res['L_i_ref']:.3f} m")
+    L_eq = res.get("L_i_eq")
+    print(f"inception point: L_i = {L_i if L_i is None else round(L_i, 3)} m "
+          f"(read on d_eq = ∫ c dy: {L_eq if L_eq is None else round(L_eq, 3)} m), "
+          f"Meireles & Matos 5.25 F*^0.95 K_s = {res['L_i_ref']:.3f} m")
 
     import matplotlib
     matplotlib.use("Agg")

@@ -148,10 +148,9 @@ def step_edge_analysis(frames, geometry, sampler, dx, H_o, g=hy.G, tolerance=Non
                      ("alpha", alpha), ("V_mean", v_mean), ("H", head), ("H_o", h_o),
                      ("dH_Ho", (h_o - head) / h_o)):
             cols[k].append(float(v))
-    L_i, d_i = inception_point(cols["L"], cols["d"], cols["delta"],
-                               dx if tolerance is None else tolerance)
-    L_i_eq, d_i_eq = inception_point(cols["L"], cols["d_eq"], cols["delta"],
-                                     dx if tolerance is None else tolerance)
+    tolerance = dx if tolerance is None else tolerance
+    L_i, d_i = inception_point(cols["L"], cols["d"], cols["delta"], tolerance)
+    L_i_eq, d_i_eq = inception_point(cols["L"], cols["d_eq"], cols["delta"], tolerance)
     A, r = energy_loss_slope(np.array(cols["L"]) / L_i, cols["dH_Ho"]) if L_i > 0 else (math.nan,) * 2
     return {**cols, "L_i": L_i, "d_i": d_i, "L_i_eq": L_i_eq, "d_i_eq": d_i_eq,
             "A": A, "A_r": r}, profiles

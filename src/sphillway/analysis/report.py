@@ -127,8 +127,8 @@ def _spillway(out, sampler, gauge, gauge_height, scale):
     q, h_c = res["critical_section"]["q"], res["critical_section"]["h_c"]
     steps, profiles = step_edge_analysis(out.frames, geo, sampler, out.dx,
                                          res["upstream_head"]["H_o"])
-    res["steps"] = {k: v for k, v in steps.items()
-                    if k not in ("L_i", "d_i", "L_i_eq", "d_i_eq", "A", "A_r")}
+    # the per-edge columns; the scalars (inception points, A) go to their own sections below
+    res["steps"] = {k: v for k, v in steps.items() if isinstance(v, list)}
     theta, h_s, l_s, inc = geo.chute_angle, geo.h_s, geo.l_s, geo.step_inclination
     emp_L, emp_d, onset = {}, {}, {}
     if q > 0 and h_s > 0:

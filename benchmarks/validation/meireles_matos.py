@@ -15,7 +15,8 @@ Writes to ``--out`` (default ``benchmarks/results/validation``): ``meireles_mato
 (d(L), δ(L) and the inception point; N; ΔH/H_o against L/L_i).  The CSV gives the
 inception point read on the colour depth (``L_i_*``, ``d_i_*``) and on the equivalent depth
 ``d_eq`` (``L_i_eq_*``, ``d_i_eq_*``).  ``--import`` adds runs made
-with ``run_spillway`` instead of repeating them.
+with ``run_spillway`` (its JSON) or kept under another tag (``meireles_matos_TAG.json``)
+instead of repeating them; a run of the same dx, discharge and scheme is replaced.
 """
 
 from __future__ import annotations
@@ -158,8 +159,10 @@ def main(argv=None):
     results = json.loads(jpath.read_text())["results"] if jpath.exists() else []
     same = lambda a, b: (a["dx"], a["q_target"], a["scheme"]) == (b["dx"], b["q_target"], b["scheme"])
     for p in args.imports:
-        res = json.loads(Path(p).read_text())
-        results = [r for r in results if not same(r, res)] + [res]
+        # one run's JSON (run_spillway) or another tag's results file (its runs, each)
+        data = json.loads(Path(p).read_text())
+        for res in data.get("results", [data]):
+            results = [r for r in results if not same(r, res)] + [res]
         print(f"imported {p}")
     rows = {r["hc_over_hs"]: r for r in mm.measured()}
     for dx in ([] if args.report_only else args.dx):

@@ -30,7 +30,10 @@ pressure's departure from hydrostatic moves it by points (docs/validation.md,
 L_i -70 % and -74 % (one thread): at dx = 0.01 m the clear-water depth on the chute is 3-4
 particles, the velocity profiles are smoothed over the whole depth and the boundary layer
 reaches the surface at the second step edge.  That band is a strict expected failure beside
-looser guards that pass.
+looser guards that pass.  At h_c/h_s = 1.74 the chute's excess head loss over the measured
+one falls as 41-49 dx over dx = 0.01 ... 0.003 m, and L_i read on d_eq is -0.6 % at
+dx = 0.003 m (docs/validation.md, "Spillway at dx = 0.003 m"): the short inception point of
+these spacings is their resolution, not a missing model.
 """
 
 import math
@@ -141,7 +144,9 @@ def test_spillway_dx_005_hc_hs_174_critical_depth_within_4_percent(run_005):
 @pytest.mark.xfail(strict=True, reason="dx = 0.005 m, h_c/h_s = 1.74: L_i -10.5 % and d_i "
                    "+19 % (one thread, tenth session; a rerun -25 % and +23 %): the chute "
                    "loses 1.65 times the measured head, so the flow is deeper and the boundary "
-                   "layer reaches the surface early")
+                   "layer reaches the surface early; a resolution error (the excess loss "
+                   "falls as 41-49 dx and is gone from the energy flux at dx = 0.003 m, "
+                   "thirty-second session)")
 def test_spillway_dx_005_hc_hs_174_inception_point(run_005):
     """dx = 0.005 m, h_c/h_s = 1.74: L_i within 8 % and d_i within 10 % of Meireles & Matos's
     relations (issue 7; the study at dx = 0.005 m: L_i +5.7 %, d_i -6.2 %)."""

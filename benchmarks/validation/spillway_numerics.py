@@ -16,8 +16,8 @@ pressure force over hydrostatic).
 
 A variant is ``base`` or comma-separated ``key=value`` pairs of the case's ``[physics]``
 section (``coef_c=14,delta=0.05``); numbers are read as numbers.  Runs go to
-``--out/runs/dx<dx>_<h_c/h_s>/<variant>.h5`` (``=`` written ``-``, ``,`` ``_``); one whose ``.h5`` and ``.json`` are there
-already is read, not rerun (``--rerun`` to repeat).  Writes ``--out/spillway_numerics[_TAG]``
+``--out/runs/dx<dx>_<h_c/h_s>/<variant>.h5`` (``=`` written ``-``, ``,`` ``_``); one whose
+``.h5`` and ``.json`` are there already is read, not rerun (``--rerun`` to repeat).  Writes ``--out/spillway_numerics[_TAG]``
 ``.csv`` and ``.json`` (default ``--out`` ``benchmarks/results/validation``).
 """
 

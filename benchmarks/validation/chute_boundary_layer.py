@@ -9,7 +9,16 @@ with ``t >= --t-from``:
   one spacing of the section, binned by their distance from the edge in bins of dx/2, the
   bin's mean velocity along the pseudo-bottom (bins with 5 or more samples, up to ``d``);
 * ``delta_chanson``: Chanson's (2002) ``δ/L = 0.06106 (sin θ)^0.133 (L/K_s)^-0.17``;
-* ``V_bed``: the Shepard velocity at ``y = dx`` over ``V_max``.
+* ``V_bed``: the Shepard velocity at ``y = dx`` over ``V_max``;
+* the power-law exponent ``N`` of ``V/V_max = (y/δ)^(1/N)`` three ways: ``N_shepard``, the
+  analysis's fit (Shepard profile, ``dx/2 < y ≤ δ``); ``N_outer``, the same profile fitted
+  only beyond the wall's kernel support (``2h < y ≤ δ``, where no sample's kernel reaches the
+  wall); ``N_binned``, the binned particle profile up to its own ``δ`` (no kernel at all);
+  ``N_one_parameter``, the Shepard profile fitted with the law's own intercept
+  (``ln(V/V_max) = ln(y/δ)/N`` through ``(δ, V_max)``, ``dx/2 < y ≤ δ``), the usual
+  one-parameter fit of measured profiles; and the profile's shape without a fit,
+  ``V_02``, ``V_05`` = ``V/V_max`` at ``y = 0.2 δ`` and ``0.5 δ`` (a power law gives
+  ``0.2^(1/N)``, ``0.5^(1/N)``: 0.72 and 0.87 at ``N = 5``, 0.58 and 0.79 at ``N = 3``).
 
 On the crest, vertical sections at six points: the depth, ``δ`` and ``V(0.05 d)/V_max``
 (whether the flow reaches the chute with a boundary layer already grown).
@@ -31,7 +40,7 @@ import numpy as np
 
 from sphillway import hydraulics as hy
 from sphillway.analysis import Sampler, read_output
-from sphillway.analysis.profiles import boundary_layer_thickness
+from sphillway.analysis.profiles import boundary_layer_thickness, power_law_exponent
 from sphillway.analysis.sections import Section, sample_section
 from sphillway.validation.common import frame_window
 
@@ -59,6 +68,17 @@ def binned_profile(frames, origin, geometry, dx, y_max):
     return yc[ok], sums[ok] / count[ok]
 
 
+def one_parameter_exponent(y, V, delta, y_min):
+    """``N`` of ``V/V_max = (y/δ)^(1/N)`` by least squares of ``ln(V/V_max)`` on
+    ``ln(y/δ)`` through the origin, over ``y_min < y ≤ δ`` (NaN with fewer than 3 samples)."""
+    sel = (y > y_min) & (y <= delta * (1 + 1e-12)) & (V > 0)
+    if sel.sum() < 3:
+        return math.nan
+    a, b = np.log(y[sel] / delta), np.log(V[sel] / np.nanmax(V))
+    slope = float(a @ b / (a @ a))
+    return 1.0 / slope if slope > 0 else math.nan
+
+
 def chute_boundary_layer(path, t_from):
     """``(edges, crest)``: rows (dicts) per step edge and per crest section; see the module
     docstring."""
@@ -74,11 +94,17 @@ def chute_boundary_layer(path, t_from):
         d = prof.depth_colour
         delta = boundary_layer_thickness(y, V)
         yb, vb = binned_profile(out.frames, (x0, z0), geo, dx, d)
+        delta_b = boundary_layer_thickness(yb, vb) if yb.size >= 2 else math.nan
         edges.append({
-            "L": L, "d": d, "delta_shepard": delta,
-            "delta_binned": boundary_layer_thickness(yb, vb) if yb.size >= 2 else math.nan,
+            "L": L, "d": d, "delta_shepard": delta, "delta_binned": delta_b,
             "delta_chanson": float(hy.boundary_layer_chanson_2002(L, th, geo.h_s)),
-            "gap": d - delta, "V_bed": float(np.interp(dx, y, V) / np.nanmax(V))})
+            "gap": d - delta, "V_bed": float(np.interp(dx, y, V) / np.nanmax(V)),
+            "N_shepard": power_law_exponent(y, V, delta, 0.5 * dx),
+            "N_outer": power_law_exponent(y, V, delta, 2.0 * out.h),
+            "N_binned": power_law_exponent(yb, vb, delta_b) if yb.size >= 2 else math.nan,
+            "N_one_parameter": one_parameter_exponent(y, V, delta, 0.5 * dx),
+            "V_02": float(np.interp(0.2 * delta, y, V) / np.nanmax(V)),
+            "V_05": float(np.interp(0.5 * delta, y, V) / np.nanmax(V))})
     crest = []
     x_edge = geo.crest_edge[0]
     for back in (0.9, 0.7, 0.5, 0.3, 0.1, 0.02):

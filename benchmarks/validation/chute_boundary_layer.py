@@ -10,10 +10,11 @@ with ``t >= --t-from``:
   bin's mean velocity along the pseudo-bottom (bins with 5 or more samples, up to ``d``);
 * ``delta_chanson``: Chanson's (2002) ``δ/L = 0.06106 (sin θ)^0.133 (L/K_s)^-0.17``;
 * ``V_bed``: the Shepard velocity at ``y = dx`` over ``V_max``;
-* the power-law exponent ``N`` of ``V/V_max = (y/δ)^(1/N)`` three ways: ``N_shepard``, the
+* the power-law exponent ``N`` of ``V/V_max = (y/δ)^(1/N)`` four ways: ``N_shepard``, the
   analysis's fit (Shepard profile, ``dx/2 < y ≤ δ``); ``N_outer``, the same profile fitted
-  only beyond the wall's kernel support (``2h < y ≤ δ``, where no sample's kernel reaches the
-  wall); ``N_binned``, the binned particle profile up to its own ``δ`` (no kernel at all);
+  only beyond the kernel's support radius from the wall (``2h < y ≤ δ``, where no
+  sample's kernel reaches the wall); ``N_binned``, the binned particle profile up to its own
+  ``δ`` (no kernel at all);
   ``N_one_parameter``, the Shepard profile fitted with the law's own intercept
   (``ln(V/V_max) = ln(y/δ)/N`` through ``(δ, V_max)``, ``dx/2 < y ≤ δ``), the usual
   one-parameter fit of measured profiles; and the profile's shape without a fit,
@@ -39,6 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from sphillway import hydraulics as hy
+from sphillway.kernels import SUPPORT_RADIUS
 from sphillway.analysis import Sampler, read_output
 from sphillway.analysis.profiles import boundary_layer_thickness, power_law_exponent
 from sphillway.analysis.sections import Section, sample_section
@@ -100,7 +102,7 @@ def chute_boundary_layer(path, t_from):
             "delta_chanson": float(hy.boundary_layer_chanson_2002(L, th, geo.h_s)),
             "gap": d - delta, "V_bed": float(np.interp(dx, y, V) / np.nanmax(V)),
             "N_shepard": power_law_exponent(y, V, delta, 0.5 * dx),
-            "N_outer": power_law_exponent(y, V, delta, 2.0 * out.h),
+            "N_outer": power_law_exponent(y, V, delta, SUPPORT_RADIUS * out.h),
             "N_binned": power_law_exponent(yb, vb, delta_b) if yb.size >= 2 else math.nan,
             "N_one_parameter": one_parameter_exponent(y, V, delta, 0.5 * dx),
             "V_02": float(np.interp(0.2 * delta, y, V) / np.nanmax(V)),

@@ -40,10 +40,10 @@ from pathlib import Path
 import numpy as np
 
 from sphillway import hydraulics as hy
-from sphillway.kernels import SUPPORT_RADIUS
 from sphillway.analysis import Sampler, read_output
 from sphillway.analysis.profiles import boundary_layer_thickness, power_law_exponent
 from sphillway.analysis.sections import Section, sample_section
+from sphillway.kernels import SUPPORT_RADIUS
 from sphillway.validation.common import frame_window
 
 MIN_SAMPLES = 5  # per bin, over all frames, for the binned profile
@@ -95,18 +95,19 @@ def chute_boundary_layer(path, t_from):
         y, V = prof.wet()
         d = prof.depth_colour
         delta = boundary_layer_thickness(y, V)
+        V_max = np.nanmax(V)
         yb, vb = binned_profile(out.frames, (x0, z0), geo, dx, d)
         delta_b = boundary_layer_thickness(yb, vb) if yb.size >= 2 else math.nan
         edges.append({
             "L": L, "d": d, "delta_shepard": delta, "delta_binned": delta_b,
             "delta_chanson": float(hy.boundary_layer_chanson_2002(L, th, geo.h_s)),
-            "gap": d - delta, "V_bed": float(np.interp(dx, y, V) / np.nanmax(V)),
+            "gap": d - delta, "V_bed": float(np.interp(dx, y, V) / V_max),
             "N_shepard": power_law_exponent(y, V, delta, 0.5 * dx),
             "N_outer": power_law_exponent(y, V, delta, SUPPORT_RADIUS * out.h),
             "N_binned": power_law_exponent(yb, vb, delta_b) if yb.size >= 2 else math.nan,
             "N_one_parameter": one_parameter_exponent(y, V, delta, 0.5 * dx),
-            "V_02": float(np.interp(0.2 * delta, y, V) / np.nanmax(V)),
-            "V_05": float(np.interp(0.5 * delta, y, V) / np.nanmax(V))})
+            "V_02": float(np.interp(0.2 * delta, y, V) / V_max),
+            "V_05": float(np.interp(0.5 * delta, y, V) / V_max)})
     crest = []
     x_edge = geo.crest_edge[0]
     for back in (0.9, 0.7, 0.5, 0.3, 0.1, 0.02):

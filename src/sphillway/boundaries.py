@@ -42,7 +42,7 @@ from .neighbours import CELL_REACH, build_cell_list, neighbour_cell_rows
 __all__ = ["WallParticles", "rogers_dalrymple_force", "repulsive_wall_acceleration",
            "count_leaks", "WALL_MODELS", "mdbc_ghost_nodes", "make_mdbc_density",
            "MDBC_SINGULAR_TOL", "log_law_friction_velocity",
-           "make_wall_function", "full_wall_support"]
+           "make_wall_function", "full_wall_support", "drop_wallward_shift"]
 
 #: ``|det A|`` of the mDBC fit (coordinates scaled by ``h``) below which the ghost node uses
 #: the Shepard value (zeroth order) instead of the linear fit: a ghost node that sees only a
@@ -147,6 +147,49 @@ def repulsive_wall_acceleration(x, z, u, w, rho, kind, wx, wz, wnx, wnz, wdb,
                 fz += f * wnz[k]
         ax[a] += fx
         az[a] += fz
+
+
+@njit(cache=True, parallel=True)
+def drop_wallward_shift(x, z, kind, sx, sz, wx, wz, wnx, wnz, order, cell_start, ncx, ncz,
+                        x0, z0, cell_size, near, h):
+    """Remove from the particle shift ``(sx, sz)`` (m;
+    :func:`sphillway.corrections.make_particle_shifting`) of every fluid particle its
+    component towards each repulsive wall particle within ``2h`` in front of which it lies:
+    ``s ← s - min(s·n, 0) n`` with ``n`` that wall particle's normal into the fluid.  The
+    repulsive row is not part of the concentration ``C``, so next to it ``-∇C`` points into
+    the wall; the shift along the wall is kept."""
+    n = x.shape[0]
+    inv = 1.0 / cell_size
+    support2 = 4.0 * h * h
+    for a in prange(n):
+        if kind[a] != 0 or (sx[a] == 0.0 and sz[a] == 0.0):
+            continue
+        ix = int(math.floor((x[a] - x0) * inv))
+        iz = int(math.floor((z[a] - z0) * inv))
+        if (ix < -CELL_REACH or iz < -CELL_REACH or ix >= ncx + CELL_REACH
+                or iz >= ncz + CELL_REACH):
+            continue
+        ix = min(max(ix, 0), ncx - 1)
+        iz = min(max(iz, 0), ncz - 1)
+        if not near[iz * ncx + ix]:
+            continue
+        s_x = sx[a]
+        s_z = sz[a]
+        iz_lo, iz_hi, ix_lo, ix_hi = neighbour_cell_rows(iz * ncx + ix, ncx, ncz)
+        for jz in range(iz_lo, iz_hi + 1):
+            row = jz * ncx
+            for kk in range(cell_start[row + ix_lo], cell_start[row + ix_hi + 1]):
+                k = order[kk]
+                dx = x[a] - wx[k]
+                dz = z[a] - wz[k]
+                if dx * dx + dz * dz >= support2 or dx * wnx[k] + dz * wnz[k] <= 0.0:
+                    continue
+                s_n = s_x * wnx[k] + s_z * wnz[k]
+                if s_n < 0.0:
+                    s_x -= s_n * wnx[k]
+                    s_z -= s_n * wnz[k]
+        sx[a] = s_x
+        sz[a] = s_z
 
 
 @njit(cache=True, parallel=True)

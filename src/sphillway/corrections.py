@@ -10,6 +10,9 @@ What lives where:
   :func:`gradient_correction_factors`).
 * The density *filters* -- Shepard and MLS, applied every ``physics.filter_interval`` steps
   -- are separate passes built by :func:`make_density_filter`.
+* Particle shifting (``physics.shifting``), a displacement of the fluid particles after each
+  step down the gradient of their concentration, is a separate pass built by
+  :func:`make_particle_shifting`.
 * :func:`sph_gradient` is the (corrected) SPH gradient of any particle field, used by the tests
   and available for post-processing.
 
@@ -32,7 +35,8 @@ from .kernels import kernel_id, kernel_w, kernel_wf
 from .neighbours import neighbour_cell_rows
 
 __all__ = ["DENSITY_FILTERS", "FILTER_PASSES", "LOOP_DENSITY_TERMS", "MLS_SINGULAR_TOL",
-           "make_density_filter", "kernel_correction_factors", "gradient_correction_factors",
+           "SHIFTING_MODELS", "SHIFTING_ANTI_CLUMPING", "SHIFTING_ANTI_CLUMPING_POWER",
+           "SHIFTING_MAX_FRACTION", "SHIFTING_MAX_DENSITY_CHANGE", "make_density_filter", "make_particle_shifting", "make_shift_density_change", "apply_particle_shift", "kernel_correction_factors", "gradient_correction_factors",
            "sph_gradient"]
 
 #: every value of ``physics.density_filter``
@@ -47,6 +51,21 @@ LOOP_DENSITY_TERMS = {"none": "none", "shepard": "none", "mls": "none", "riemann
 #: ``det A`` is about 1e-2 for the cubic spline at h = 1.3 dx; an isolated particle has 0.
 MLS_SINGULAR_TOL = 1e-6
 
+#: every value of ``physics.shifting``
+SHIFTING_MODELS = ("none", "fickian")
+#: ``R`` and ``n`` of the anti-clumping term ``1 + R (W_ab/W(dx))^n`` of Lind et al. (2012)
+SHIFTING_ANTI_CLUMPING = 0.2
+SHIFTING_ANTI_CLUMPING_POWER = 4
+#: largest shift of one step, as a fraction of the particle spacing (a guard against the
+#: splash particles whose concentration gradient is that of a lone particle)
+SHIFTING_MAX_FRACTION = 0.1
+#: largest density change of one shift, as a fraction of the particle's density: in the bulk
+#: a shift changes the density by well under 0.1 %; in a clump of splash particles, whose
+#: neighbours sit a small fraction of dx away, the first-order change runs to 10-20 % a
+#: step and, uncapped, blew the Meireles & Matos spillway up at its front (dx = 0.01 m)
+SHIFTING_MAX_DENSITY_CHANGE = 0.002
+
+_FLUID = 0
 _WALL = 1
 
 
@@ -225,3 +244,231 @@ def sph_gradient(x, z, f, vol, h, kernel="cubic_spline", corrected=True, tol=Non
                            h, corrected, GRADIENT_FALLBACK_SIGMA if tol is None else tol,
                            gfx, gfz)
     return gfx, gfz
+
+
+@lru_cache(maxsize=None)
+def make_particle_shifting(kernel: str):
+    """Build the Fickian particle-shifting pass for ``kernel`` (``physics.shifting =
+    "fickian"``).
+
+    Lagrangian particles follow the flow's strain and, in a shear layer, line up along the
+    streamlines; the gaps and clumps this leaves are noise in every SPH sum.  Shifting moves
+    each fluid particle a little down the gradient of the particle concentration ``C``
+    (Lind et al. 2012; Skillen et al. 2013, the form of DualSPHysics):
+
+        ``δr_a = -A h |u_a| Δt ∇C_a``,
+        ``∇C_a = Σ_b V_b [1 + R (W_ab/W(Δx))^n] ∇_a W_ab``
+
+    with ``A`` = ``physics.shifting_coef`` (2 in DualSPHysics), the anti-clumping term
+    ``R`` = :data:`SHIFTING_ANTI_CLUMPING`, ``n`` = :data:`SHIFTING_ANTI_CLUMPING_POWER`, and
+    ``|δr_a|`` at most :data:`SHIFTING_MAX_FRACTION` of ``Δx``.  Neighbours are all particles
+    (fluid, dynamic / mDBC wall, open-boundary buffer); only fluid particles move.
+
+    The free surface (Lind et al. 2012; Sun et al. 2017): there ``∇C`` points into the water
+    and a shift would spread the surface outward.  A *surface* particle, whose position
+    divergence ``∇·r_a = -Σ_b V_b r_ab·∇_a W_ab`` (2 in the bulk of a 2D lattice, about 1.3
+    on its surface row) is below ``physics.shifting_surface`` (DualSPHysics's ``ShiftTFS``,
+    1.5 in 2D), is not shifted.  A particle with a surface particle within its support (the
+    rows below the surface, ``∇·r`` about 1.9 on the second) keeps only the part of its shift
+    along the surface, ``δr ← (I - n⊗n) δr``, with ``n`` the direction of
+    ``-Σ_b ∇C_b`` over those surface neighbours (the outward normal of the surface there).
+
+    A shifted particle takes the velocity of the place it is moved to, to first order,
+    ``u_a ← u_a + δr_a·∇u_a`` with ``∇u_a = Σ_b V_b (u_b - u_a) ∇_a W_ab`` (Lind et al.
+    2012), and its density changes as the shift moves it and its neighbours
+    (:func:`make_shift_density_change`).
+    Repulsive walls are not particles and leave a concentration deficit next to them;
+    :func:`sphillway.boundaries.drop_wallward_shift` removes the part of the shift that would
+    move a particle towards such a wall.
+
+    The returned function is ``shift(x, z, u, w, rho, mass, kind, order, cell_start, cell_of,
+    ncx, ncz, h, dl, coef, surface_div, dt, gcx, gcz, div_r, sx, sz, grad)``: it
+    writes ``∇C`` (1/m) into ``gcx, gcz``, ``∇·r`` into ``div_r``, the shift (m) into
+    ``sx, sz`` (0 for all but the shifted fluid particles) and, for those, ``∇u, ∇w`` into
+    the rows of ``grad`` (shape ``(4, n)``: ``∂u/∂x, ∂u/∂z, ∂w/∂x, ∂w/∂z``).  It moves
+    nothing itself: :func:`apply_particle_shift` does, once the wall rule has had its say.
+    """
+    kid = kernel_id(kernel)
+    clump = SHIFTING_ANTI_CLUMPING
+    power = SHIFTING_ANTI_CLUMPING_POWER
+    max_fraction = SHIFTING_MAX_FRACTION
+
+    @njit(cache=True, parallel=True, fastmath=True, error_model="numpy")
+    def shift(x, z, u, w, rho, mass, kind, order, cell_start, cell_of, ncx, ncz, h, dl, coef,
+              surface_div, dt, gcx, gcz, div_r, sx, sz, grad):
+        n = x.shape[0]
+        support2 = 4.0 * h * h
+        inv_w_dl = 1.0 / kernel_w(kid, dl, h)
+        max_shift = max_fraction * dl
+        # pass 1: concentration gradient and position divergence of every particle
+        for a in prange(n):
+            xa = x[a]
+            za = z[a]
+            g_x = 0.0
+            g_z = 0.0
+            div = 0.0
+            iz_lo, iz_hi, ix_lo, ix_hi = neighbour_cell_rows(cell_of[a], ncx, ncz)
+            for iz in range(iz_lo, iz_hi + 1):
+                row = iz * ncx
+                for kk in range(cell_start[row + ix_lo], cell_start[row + ix_hi + 1]):
+                    b = order[kk]
+                    dx = xa - x[b]
+                    dz = za - z[b]
+                    r2 = dx * dx + dz * dz
+                    if r2 >= support2 or b == a:
+                        continue
+                    w_ab, f_ab = kernel_wf(kid, math.sqrt(r2), h)
+                    v_f = mass[b] / rho[b] * f_ab  # V_b ∇_a W_ab = v_f (r_a - r_b)
+                    div -= v_f * r2
+                    ratio = w_ab * inv_w_dl
+                    v_f *= 1.0 + clump * ratio ** power
+                    g_x += v_f * dx
+                    g_z += v_f * dz
+            gcx[a] = g_x
+            gcz[a] = g_z
+            div_r[a] = div
+        # pass 2: the shift, along the surface where a surface particle is near
+        for a in prange(n):
+            sx[a] = 0.0
+            sz[a] = 0.0
+            if kind[a] != _FLUID or div_r[a] < surface_div:
+                continue
+            xa = x[a]
+            za = z[a]
+            ua = u[a]
+            wa = w[a]
+            n_x = 0.0
+            n_z = 0.0
+            near_surface = False
+            # ∇u, ∇w (rows: d/dx, d/dz)
+            gu_x = 0.0
+            gu_z = 0.0
+            gw_x = 0.0
+            gw_z = 0.0
+            iz_lo, iz_hi, ix_lo, ix_hi = neighbour_cell_rows(cell_of[a], ncx, ncz)
+            for iz in range(iz_lo, iz_hi + 1):
+                row = iz * ncx
+                for kk in range(cell_start[row + ix_lo], cell_start[row + ix_hi + 1]):
+                    b = order[kk]
+                    dx = xa - x[b]
+                    dz = za - z[b]
+                    r2 = dx * dx + dz * dz
+                    if r2 >= support2 or b == a:
+                        continue
+                    v_f = mass[b] / rho[b] * kernel_wf(kid, math.sqrt(r2), h)[1]
+                    gx = v_f * dx
+                    gz = v_f * dz
+                    d_u = u[b] - ua
+                    d_w = w[b] - wa
+                    gu_x += d_u * gx
+                    gu_z += d_u * gz
+                    gw_x += d_w * gx
+                    gw_z += d_w * gz
+                    if div_r[b] < surface_div and kind[b] == _FLUID:
+                        near_surface = True
+                        n_x -= gcx[b]
+                        n_z -= gcz[b]
+            d = coef * h * math.sqrt(u[a] * u[a] + w[a] * w[a]) * dt
+            s_x = -d * gcx[a]
+            s_z = -d * gcz[a]
+            if near_surface:
+                norm = math.sqrt(n_x * n_x + n_z * n_z)
+                if norm > 0.0:
+                    n_x /= norm
+                    n_z /= norm
+                    s_n = s_x * n_x + s_z * n_z
+                    s_x -= s_n * n_x
+                    s_z -= s_n * n_z
+                else:
+                    s_x = 0.0
+                    s_z = 0.0
+            s = math.sqrt(s_x * s_x + s_z * s_z)
+            if s > max_shift:
+                s_x *= max_shift / s
+                s_z *= max_shift / s
+            sx[a] = s_x
+            sz[a] = s_z
+            grad[0, a] = gu_x
+            grad[1, a] = gu_z
+            grad[2, a] = gw_x
+            grad[3, a] = gw_z
+
+    return shift
+
+
+@lru_cache(maxsize=None)
+def make_shift_density_change(kernel: str):
+    """Build the pass that gives each particle the density change of a shift.
+
+    Continuity follows the particles' velocity, not their shift, so it does not see the
+    compression a shift makes: the density a shift leaves is that of the kernel sum at the
+    moved positions, ``Δρ_a = Σ_b m_b (δr_a - δr_b)·∇_a W_ab`` to first order (the
+    arbitrary-Lagrangian-Eulerian continuity of the shifting velocity, Sun et al. 2019;
+    for a shift alone it also carries ``ρ`` along its gradient).  Without it shifting and
+    the pressure both relieve each compression: on the Meireles & Matos reservoir at
+    dx = 0.01 m the particles packed 30 % closer in 5 s while their density fell, and the
+    level control let in too little water.
+
+    The returned function is ``density_change(x, z, mass, kind, order, cell_start, cell_of,
+    ncx, ncz, h, rho, sx, sz, drho)`` (``sx, sz`` the shifts before they are applied;
+    ``drho`` kg/m³, 0 for the particles that are not fluid, and at most
+    :data:`SHIFTING_MAX_DENSITY_CHANGE` of ``ρ_a`` either way).
+    """
+    kid = kernel_id(kernel)
+    max_change = SHIFTING_MAX_DENSITY_CHANGE
+
+    @njit(cache=True, parallel=True, fastmath=True, error_model="numpy")
+    def density_change(x, z, mass, kind, order, cell_start, cell_of, ncx, ncz, h, rho, sx,
+                       sz, drho):
+        n = x.shape[0]
+        support2 = 4.0 * h * h
+        for a in prange(n):
+            drho[a] = 0.0
+            if kind[a] != _FLUID:
+                continue
+            xa = x[a]
+            za = z[a]
+            sxa = sx[a]
+            sza = sz[a]
+            d = 0.0
+            iz_lo, iz_hi, ix_lo, ix_hi = neighbour_cell_rows(cell_of[a], ncx, ncz)
+            for iz in range(iz_lo, iz_hi + 1):
+                row = iz * ncx
+                for kk in range(cell_start[row + ix_lo], cell_start[row + ix_hi + 1]):
+                    b = order[kk]
+                    dx = xa - x[b]
+                    dz = za - z[b]
+                    r2 = dx * dx + dz * dz
+                    if r2 >= support2 or b == a:
+                        continue
+                    f_ab = kernel_wf(kid, math.sqrt(r2), h)[1]
+                    d += mass[b] * f_ab * ((sxa - sx[b]) * dx + (sza - sz[b]) * dz)
+            cap = max_change * rho[a]
+            drho[a] = min(max(d, -cap), cap)
+
+    return density_change
+
+
+@njit(cache=True, parallel=True)
+def apply_particle_shift(x, z, u, w, rho, sx, sz, grad, drho, levels):
+    """Move each fluid particle by its shift ``(sx, sz)`` (m), carry ``u, w`` to the new
+    place to first order, ``u ← u + δr·∇u`` (``grad`` from :func:`make_particle_shifting`),
+    and add the density change ``drho`` (:func:`make_shift_density_change`).  ``levels`` is
+    ``(u_old, w_old, ρ_old)`` of the Verlet integrator (each given the same increment, so
+    the leapfrog chains stay consistent), or three empty arrays."""
+    has_levels = levels[0].shape[0] == x.shape[0]
+    for a in prange(x.shape[0]):
+        s_x = sx[a]
+        s_z = sz[a]
+        d_r = drho[a]
+        x[a] += s_x
+        z[a] += s_z
+        d_u = s_x * grad[0, a] + s_z * grad[1, a]
+        d_w = s_x * grad[2, a] + s_z * grad[3, a]
+        u[a] += d_u
+        w[a] += d_w
+        rho[a] += d_r
+        if has_levels:
+            levels[0][a] += d_u
+            levels[1][a] += d_w
+            levels[2][a] += d_r

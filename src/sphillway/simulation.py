@@ -24,12 +24,14 @@ import numba
 import numpy as np
 
 from .boundaries import (WALL_FUNCTION_MIN_SUPPORT, WallParticles, count_leaks,
-                         full_wall_support, make_mdbc_density, make_wall_function,
-                         mdbc_ghost_nodes, repulsive_wall_acceleration)
+                         drop_wallward_shift, full_wall_support, make_mdbc_density,
+                         make_wall_function, mdbc_ghost_nodes, repulsive_wall_acceleration)
 from .case import Case
 from .constants import RHO0, SPS_CI, TAIT_GAMMA
 from .corrections import (FILTER_PASSES, LOOP_DENSITY_TERMS, gradient_correction_factors,
-                          kernel_correction_factors, make_density_filter)
+                          apply_particle_shift, kernel_correction_factors,
+                          make_density_filter, make_particle_shifting,
+                          make_shift_density_change)
 from .equations import tait_pressure
 from .geometry import Layout, build_layout, dynamic_wall_rows, mdbc_wall_rows, repulsive_row
 from .integrators import INTEGRATORS
@@ -171,6 +173,10 @@ class Simulation:
         self._filter = None
         if ph["density_filter"] in FILTER_PASSES:
             self._filter = make_density_filter(ph["kernel"], ph["density_filter"])
+        self._shifting = None
+        if ph["shifting"] == "fickian":
+            self._shifting = make_particle_shifting(ph["kernel"])
+            self._shift_density = make_shift_density_change(ph["kernel"])
         self.integrator = INTEGRATORS[ph["integrator"]](ph["n_verlet"])
         self.integrator.prepare(pa)
         self._pairwise = case.run["neighbour_loop"] == "pairs"
@@ -302,6 +308,43 @@ class Simulation:
         if "rho_old" in pa:
             pa.rho_old[fluid] = out[fluid]
 
+    def apply_shifting(self, dt: float):
+        """Particle shifting (``physics.shifting``,
+        :func:`sphillway.corrections.make_particle_shifting`): move the fluid particles by
+        ``δr = -A h |u| Δt ∇C`` after a step of ``dt`` (s), with repulsive walls without the
+        part towards a wall (:func:`sphillway.boundaries.drop_wallward_shift`), and carry
+        their velocity to the new place (``u += δr·∇u``) and the density change of the shift
+        (:func:`sphillway.corrections.make_shift_density_change`), pressure included."""
+        if self._shifting is None:
+            return
+        pa, k, ph = self.particles, self.constants, self.case.physics
+        cl = build_cell_list(pa.x, pa.z, cell_size(k.h))
+        f = self.forces
+        if "shift_x" not in f or f["shift_x"].shape[0] != pa.n:
+            for name in ("shift_x", "shift_z", "div_r", "grad_c_x", "grad_c_z"):
+                f[name] = np.zeros(pa.n)
+            f["shift_grad"] = np.zeros((4, pa.n))
+            f["shift_drho"] = np.zeros(pa.n)
+        sx, sz = f["shift_x"], f["shift_z"]
+        self._shifting(pa.x, pa.z, pa.u, pa.w, pa.rho, pa.mass, pa.kind, cl.order,
+                       cl.cell_start, cl.cell_of, cl.ncx, cl.ncz, k.h, k.dx,
+                       ph["shifting_coef"], ph["shifting_surface"], dt, f["grad_c_x"],
+                       f["grad_c_z"], f["div_r"], sx, sz, f["shift_grad"])
+        if len(self.walls):
+            wc, w = self._wall_cells, self.walls
+            drop_wallward_shift(pa.x, pa.z, pa.kind, sx, sz, w.x, w.z, w.nx, w.nz, wc.order,
+                                wc.cell_start, wc.ncx, wc.ncz, wc.x0, wc.z0, wc.size,
+                                self._wall_near, k.h)
+        empty = np.zeros(0)
+        levels = ((pa.u_old, pa.w_old, pa.rho_old) if "rho_old" in pa
+                  else (empty, empty, empty))
+        self._shift_density(pa.x, pa.z, pa.mass, pa.kind, cl.order, cl.cell_start, cl.cell_of,
+                            cl.ncx, cl.ncz, k.h, pa.rho, sx, sz, f["shift_drho"])
+        apply_particle_shift(pa.x, pa.z, pa.u, pa.w, pa.rho, sx, sz, f["shift_grad"],
+                             f["shift_drho"], levels)
+        fluid = pa.kind == FLUID
+        pa.p[fluid] = tait_pressure(pa.rho[fluid], k.rho0, k.b_tait, k.gamma)
+
     def time_step(self) -> float:
         """Variable time step (Monaghan & Kos 1999) from the last evaluation (s)."""
         k, f, pa = self.constants, self.forces, self.particles
@@ -334,6 +377,7 @@ class Simulation:
             pa = self.particles
             pa.permute(build_cell_list(pa.x, pa.z, cell_size(self.constants.h)).order)
         dt = self.integrator.step(self)
+        self.apply_shifting(dt)
         if self.open_boundaries is not None:
             self.open_boundaries.apply(self)
         self.time += dt

@@ -71,6 +71,9 @@ VARIANTS = {
                                             "density_filter": "riemann"},
     "density_filter=riemann, riemann_limiter": {"density_filter": "riemann",
                                                 "riemann_limiter": True},
+    "shifting=fickian": {"shifting": "fickian"},
+    "density_filter=delta_fourtakas, shifting=fickian": {"density_filter": "delta_fourtakas",
+                                                         "shifting": "fickian"},
 }
 
 

@@ -168,13 +168,14 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "shifting": Key("none", str, choices=("none", "fickian"),
                         doc="particle shifting after each step: none, or Fickian "
                             "(Lind et al. 2012; Skillen et al. 2013, as DualSPHysics), "
-                            "δr = -A h |u| Δt ∇C, off at the free surface"),
+                            "δr = -A h |u| Δt ∇C, off at the free surface; experimental "
+                            "(docs/numerics.md)"),
         "shifting_coef": Key(2.0, float, lo=0.0, hi=10.0,
                              doc="with shifting = fickian: the coefficient A of the shift"),
         "shifting_surface": Key(1.5, float, lo=0.0, hi=2.0,
                                 doc="with shifting = fickian: particles whose position "
-                                    "divergence ∇·r is below this (2 in the bulk, about 1 "
-                                    "at a free surface) are not shifted"),
+                                    "divergence ∇·r is below this (2 in the bulk, about "
+                                    "1.3 on a free-surface row) are not shifted"),
         "gravity": Key(9.81, float, lo=0.0, hi=100.0, doc="g (m/s²), acting in -z"),
         "wall_function": Key("none", str, choices=("none", "log_law"),
                              doc="with boundary = repulsive: the wall shear stress of the log "

@@ -36,8 +36,9 @@ from .neighbours import neighbour_cell_rows
 
 __all__ = ["DENSITY_FILTERS", "FILTER_PASSES", "LOOP_DENSITY_TERMS", "MLS_SINGULAR_TOL",
            "SHIFTING_MODELS", "SHIFTING_ANTI_CLUMPING", "SHIFTING_ANTI_CLUMPING_POWER",
-           "SHIFTING_MAX_FRACTION", "SHIFTING_MAX_DENSITY_CHANGE", "make_density_filter", "make_particle_shifting", "make_shift_density_change", "apply_particle_shift", "kernel_correction_factors", "gradient_correction_factors",
-           "sph_gradient"]
+           "SHIFTING_MAX_FRACTION", "SHIFTING_MAX_DENSITY_CHANGE", "make_density_filter",
+           "make_particle_shifting", "make_shift_density_change", "apply_particle_shift",
+           "kernel_correction_factors", "gradient_correction_factors", "sph_gradient"]
 
 #: every value of ``physics.density_filter``
 DENSITY_FILTERS = ("none", "shepard", "mls", "riemann", "delta", "delta_fourtakas")
@@ -406,8 +407,10 @@ def make_shift_density_change(kernel: str):
     arbitrary-Lagrangian-Eulerian continuity of the shifting velocity, Sun et al. 2019;
     for a shift alone it also carries ``ρ`` along its gradient).  Without it shifting and
     the pressure both relieve each compression: on the Meireles & Matos reservoir at
-    dx = 0.01 m the particles packed 30 % closer in 5 s while their density fell, and the
-    level control let in too little water.
+    dx = 0.01 m the reservoir held 30 % more particles per unit area after 5 s while their
+    density fell, and the level control let in a fifth of the water.  With it some of that
+    drift is left (3-9 % in 6 s at the bottom of the reservoir, docs/validation.md,
+    "Particle shifting"): the option is experimental.
 
     The returned function is ``density_change(x, z, mass, kind, order, cell_start, cell_of,
     ncx, ncz, h, rho, sx, sz, drho)`` (``sx, sz`` the shifts before they are applied;

@@ -126,12 +126,14 @@ def test_shifted_particles_carry_their_fields_to_first_order():
     levels = (u.copy() - 1.0, w.copy() + 1.0, rho.copy() - 5.0)
     before = [a.copy() for a in levels]
     drho = np.linspace(-1.0, 1.0, n)
-    apply_particle_shift(*fields, sx, sz, grad, drho, levels)
+    pressure = np.zeros(n)
+    apply_particle_shift(*fields, pressure, sx, sz, grad, drho, levels, RHO, 1e5, 7.0)
     for i, (phi, inc) in enumerate(((u, sx * grad[0] + sz * grad[1]),
                                     (w, sx * grad[2] + sz * grad[3]), (rho, drho))):
         np.testing.assert_allclose(fields[2 + i], phi + inc, rtol=0, atol=1e-12 * np.abs(phi).max())
         np.testing.assert_allclose(levels[i], before[i] + inc, rtol=0,
                                    atol=1e-12 * np.abs(phi).max())
+    np.testing.assert_allclose(pressure, 1e5 * ((fields[4] / RHO) ** 7 - 1.0), rtol=1e-12)
     np.testing.assert_allclose(fields[0], x + sx, rtol=0, atol=1e-15)
     np.testing.assert_array_equal(fields[1][~moved], z[~moved])
 

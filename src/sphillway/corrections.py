@@ -30,7 +30,7 @@ import numpy as np
 from numba import njit, prange
 
 from .constants import GRADIENT_FALLBACK_SIGMA
-from .equations import invert_2x2
+from .equations import invert_2x2, tait_pressure
 from .kernels import kernel_id, kernel_w, kernel_wf
 from .neighbours import neighbour_cell_rows
 
@@ -285,8 +285,8 @@ def make_particle_shifting(kernel: str):
     The returned function is ``shift(x, z, u, w, rho, mass, kind, order, cell_start, cell_of,
     ncx, ncz, h, dl, coef, surface_div, dt, gcx, gcz, div_r, sx, sz, grad)``: it
     writes ``∇C`` (1/m) into ``gcx, gcz``, ``∇·r`` into ``div_r``, the shift (m) into
-    ``sx, sz`` (0 for all but the shifted fluid particles) and, for those, ``∇u, ∇w`` into
-    the rows of ``grad`` (shape ``(4, n)``: ``∂u/∂x, ∂u/∂z, ∂w/∂x, ∂w/∂z``).  It moves
+    ``sx, sz`` (0 for all but the shifted fluid particles) and ``∇u, ∇w`` into the rows of
+    ``grad`` (shape ``(4, n)``: ``∂u/∂x, ∂u/∂z, ∂w/∂x, ∂w/∂z``).  It moves
     nothing itself: :func:`apply_particle_shift` does, once the wall rule has had its say.
     """
     kid = kernel_id(kernel)
@@ -301,47 +301,15 @@ def make_particle_shifting(kernel: str):
         support2 = 4.0 * h * h
         inv_w_dl = 1.0 / kernel_w(kid, dl, h)
         max_shift = max_fraction * dl
-        # pass 1: concentration gradient and position divergence of every particle
+        # pass 1: concentration gradient, position divergence and ∇u, ∇w of every particle
         for a in prange(n):
-            xa = x[a]
-            za = z[a]
-            g_x = 0.0
-            g_z = 0.0
-            div = 0.0
-            iz_lo, iz_hi, ix_lo, ix_hi = neighbour_cell_rows(cell_of[a], ncx, ncz)
-            for iz in range(iz_lo, iz_hi + 1):
-                row = iz * ncx
-                for kk in range(cell_start[row + ix_lo], cell_start[row + ix_hi + 1]):
-                    b = order[kk]
-                    dx = xa - x[b]
-                    dz = za - z[b]
-                    r2 = dx * dx + dz * dz
-                    if r2 >= support2 or b == a:
-                        continue
-                    w_ab, f_ab = kernel_wf(kid, math.sqrt(r2), h)
-                    v_f = mass[b] / rho[b] * f_ab  # V_b ∇_a W_ab = v_f (r_a - r_b)
-                    div -= v_f * r2
-                    ratio = w_ab * inv_w_dl
-                    v_f *= 1.0 + clump * ratio ** power
-                    g_x += v_f * dx
-                    g_z += v_f * dz
-            gcx[a] = g_x
-            gcz[a] = g_z
-            div_r[a] = div
-        # pass 2: the shift, along the surface where a surface particle is near
-        for a in prange(n):
-            sx[a] = 0.0
-            sz[a] = 0.0
-            if kind[a] != _FLUID or div_r[a] < surface_div:
-                continue
             xa = x[a]
             za = z[a]
             ua = u[a]
             wa = w[a]
-            n_x = 0.0
-            n_z = 0.0
-            near_surface = False
-            # ∇u, ∇w (rows: d/dx, d/dz)
+            g_x = 0.0
+            g_z = 0.0
+            div = 0.0
             gu_x = 0.0
             gu_z = 0.0
             gw_x = 0.0
@@ -356,15 +324,46 @@ def make_particle_shifting(kernel: str):
                     r2 = dx * dx + dz * dz
                     if r2 >= support2 or b == a:
                         continue
-                    v_f = mass[b] / rho[b] * kernel_wf(kid, math.sqrt(r2), h)[1]
-                    gx = v_f * dx
-                    gz = v_f * dz
-                    d_u = u[b] - ua
-                    d_w = w[b] - wa
-                    gu_x += d_u * gx
-                    gu_z += d_u * gz
-                    gw_x += d_w * gx
-                    gw_z += d_w * gz
+                    w_ab, f_ab = kernel_wf(kid, math.sqrt(r2), h)
+                    v_f = mass[b] / rho[b] * f_ab  # V_b ∇_a W_ab = v_f (r_a - r_b)
+                    div -= v_f * r2
+                    d_u = (u[b] - ua) * v_f
+                    d_w = (w[b] - wa) * v_f
+                    gu_x += d_u * dx
+                    gu_z += d_u * dz
+                    gw_x += d_w * dx
+                    gw_z += d_w * dz
+                    ratio = w_ab * inv_w_dl
+                    v_f *= 1.0 + clump * ratio ** power
+                    g_x += v_f * dx
+                    g_z += v_f * dz
+            gcx[a] = g_x
+            gcz[a] = g_z
+            div_r[a] = div
+            grad[0, a] = gu_x
+            grad[1, a] = gu_z
+            grad[2, a] = gw_x
+            grad[3, a] = gw_z
+        # pass 2: the shift, along the surface where a surface particle is near
+        for a in prange(n):
+            sx[a] = 0.0
+            sz[a] = 0.0
+            if kind[a] != _FLUID or div_r[a] < surface_div:
+                continue
+            xa = x[a]
+            za = z[a]
+            n_x = 0.0
+            n_z = 0.0
+            near_surface = False
+            iz_lo, iz_hi, ix_lo, ix_hi = neighbour_cell_rows(cell_of[a], ncx, ncz)
+            for iz in range(iz_lo, iz_hi + 1):
+                row = iz * ncx
+                for kk in range(cell_start[row + ix_lo], cell_start[row + ix_hi + 1]):
+                    b = order[kk]
+                    dx = xa - x[b]
+                    dz = za - z[b]
+                    if dx * dx + dz * dz >= support2 or b == a:
+                        continue
                     if div_r[b] < surface_div and kind[b] == _FLUID:
                         near_surface = True
                         n_x -= gcx[b]
@@ -389,10 +388,6 @@ def make_particle_shifting(kernel: str):
                 s_z *= max_shift / s
             sx[a] = s_x
             sz[a] = s_z
-            grad[0, a] = gu_x
-            grad[1, a] = gu_z
-            grad[2, a] = gw_x
-            grad[3, a] = gw_z
 
     return shift
 
@@ -453,10 +448,12 @@ def make_shift_density_change(kernel: str):
 
 
 @njit(cache=True, parallel=True)
-def apply_particle_shift(x, z, u, w, rho, sx, sz, grad, drho, levels):
+def apply_particle_shift(x, z, u, w, rho, p, sx, sz, grad, drho, levels, rho0, b_tait,
+                         gamma):
     """Move each fluid particle by its shift ``(sx, sz)`` (m), carry ``u, w`` to the new
     place to first order, ``u ← u + δr·∇u`` (``grad`` from :func:`make_particle_shifting`),
-    and add the density change ``drho`` (:func:`make_shift_density_change`).  ``levels`` is
+    add the density change ``drho`` (:func:`make_shift_density_change`) and update the
+    pressure ``p`` from it (Tait, ``rho0, b_tait, gamma``).  ``levels`` is
     ``(u_old, w_old, ρ_old)`` of the Verlet integrator (each given the same increment, so
     the leapfrog chains stay consistent), or three empty arrays."""
     has_levels = levels[0].shape[0] == x.shape[0]
@@ -464,6 +461,8 @@ def apply_particle_shift(x, z, u, w, rho, sx, sz, grad, drho, levels):
         s_x = sx[a]
         s_z = sz[a]
         d_r = drho[a]
+        if s_x == 0.0 and s_z == 0.0 and d_r == 0.0:
+            continue  # its pressure is the integrator's Tait pressure already
         x[a] += s_x
         z[a] += s_z
         d_u = s_x * grad[0, a] + s_z * grad[1, a]
@@ -471,6 +470,7 @@ def apply_particle_shift(x, z, u, w, rho, sx, sz, grad, drho, levels):
         u[a] += d_u
         w[a] += d_w
         rho[a] += d_r
+        p[a] = tait_pressure(rho[a], rho0, b_tait, gamma)
         if has_levels:
             levels[0][a] += d_u
             levels[1][a] += d_w

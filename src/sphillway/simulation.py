@@ -340,10 +340,8 @@ class Simulation:
                   else (empty, empty, empty))
         self._shift_density(pa.x, pa.z, pa.mass, pa.kind, cl.order, cl.cell_start, cl.cell_of,
                             cl.ncx, cl.ncz, k.h, pa.rho, sx, sz, f["shift_drho"])
-        apply_particle_shift(pa.x, pa.z, pa.u, pa.w, pa.rho, sx, sz, f["shift_grad"],
-                             f["shift_drho"], levels)
-        fluid = pa.kind == FLUID
-        pa.p[fluid] = tait_pressure(pa.rho[fluid], k.rho0, k.b_tait, k.gamma)
+        apply_particle_shift(pa.x, pa.z, pa.u, pa.w, pa.rho, pa.p, sx, sz, f["shift_grad"],
+                             f["shift_drho"], levels, k.rho0, k.b_tait, k.gamma)
 
     def time_step(self) -> float:
         """Variable time step (Monaghan & Kos 1999) from the last evaluation (s)."""

@@ -105,6 +105,23 @@ def rogers_dalrymple_force(psi, xi, db, h, c_a, z_rel, h0, u_perp, c0, depth_ter
     return r_psi * p_xi * (depth_term * eps_z + eps_u)
 
 
+@njit(inline="always", cache=True)
+def wall_list_cell(xa, za, x0, z0, inv_cell, ncx, ncz):
+    """Cell of the static wall-particle cell list (origin ``x0, z0``, ``1/cell size``
+    ``inv_cell``, ``ncx`` x ``ncz`` cells) whose neighbour block holds the wall particles near
+    the point ``(xa, za)`` (m), or -1 when the point lies more than :data:`CELL_REACH` cells
+    outside the grid and so farther than ``2h`` from every wall particle.  A point just outside
+    the grid is clamped onto its edge cell, whose block still reaches it."""
+    ix = int(math.floor((xa - x0) * inv_cell))
+    iz = int(math.floor((za - z0) * inv_cell))
+    if (ix < -CELL_REACH or iz < -CELL_REACH or ix >= ncx + CELL_REACH
+            or iz >= ncz + CELL_REACH):
+        return -1
+    ix = min(max(ix, 0), ncx - 1)
+    iz = min(max(iz, 0), ncz - 1)
+    return iz * ncx + ix
+
+
 @njit(cache=True, parallel=True, error_model="numpy")
 def repulsive_wall_acceleration(x, z, u, w, rho, kind, wx, wz, wnx, wnz, wdb,
                                 order, cell_start, ncx, ncz, x0, z0, cell_size, near,
@@ -118,18 +135,12 @@ def repulsive_wall_acceleration(x, z, u, w, rho, kind, wx, wz, wnx, wnz, wdb,
     for a in prange(n):
         if kind[a] == 1:
             continue
-        ix = int(math.floor((x[a] - x0) * inv))
-        iz = int(math.floor((z[a] - z0) * inv))
-        if (ix < -CELL_REACH or iz < -CELL_REACH or ix >= ncx + CELL_REACH
-                or iz >= ncz + CELL_REACH):
-            continue  # farther than the cell reach from every wall particle
-        ix = min(max(ix, 0), ncx - 1)
-        iz = min(max(iz, 0), ncz - 1)
-        if not near[iz * ncx + ix]:
-            continue
+        c = wall_list_cell(x[a], z[a], x0, z0, inv, ncx, ncz)
+        if c < 0 or not near[c]:
+            continue  # no wall particle within 2h
         t = rho[a] / rho0
         c_a = c0 * t * t * t
-        iz_lo, iz_hi, ix_lo, ix_hi = neighbour_cell_rows(iz * ncx + ix, ncx, ncz)
+        iz_lo, iz_hi, ix_lo, ix_hi = neighbour_cell_rows(c, ncx, ncz)
         fx = 0.0
         fz = 0.0
         for jz in range(iz_lo, iz_hi + 1):
@@ -164,18 +175,12 @@ def drop_wallward_shift(x, z, kind, sx, sz, wx, wz, wnx, wnz, order, cell_start,
     for a in prange(n):
         if kind[a] != 0 or (sx[a] == 0.0 and sz[a] == 0.0):
             continue
-        ix = int(math.floor((x[a] - x0) * inv))
-        iz = int(math.floor((z[a] - z0) * inv))
-        if (ix < -CELL_REACH or iz < -CELL_REACH or ix >= ncx + CELL_REACH
-                or iz >= ncz + CELL_REACH):
-            continue
-        ix = min(max(ix, 0), ncx - 1)
-        iz = min(max(iz, 0), ncz - 1)
-        if not near[iz * ncx + ix]:
+        c = wall_list_cell(x[a], z[a], x0, z0, inv, ncx, ncz)
+        if c < 0 or not near[c]:
             continue
         s_x = sx[a]
         s_z = sz[a]
-        iz_lo, iz_hi, ix_lo, ix_hi = neighbour_cell_rows(iz * ncx + ix, ncx, ncz)
+        iz_lo, iz_hi, ix_lo, ix_hi = neighbour_cell_rows(c, ncx, ncz)
         for jz in range(iz_lo, iz_hi + 1):
             row = jz * ncx
             for kk in range(cell_start[row + ix_lo], cell_start[row + ix_hi + 1]):
@@ -201,14 +206,10 @@ def _behind_wall(x, z, kind, wx, wz, wnx, wnz, order, cell_start, ncx, ncz, x0, 
     for a in prange(n):
         if kind[a] != 0:
             continue
-        ix = int(math.floor((x[a] - x0) * inv))
-        iz = int(math.floor((z[a] - z0) * inv))
-        if (ix < -CELL_REACH or iz < -CELL_REACH or ix >= ncx + CELL_REACH
-                or iz >= ncz + CELL_REACH):
+        c = wall_list_cell(x[a], z[a], x0, z0, inv, ncx, ncz)
+        if c < 0:
             continue
-        ix = min(max(ix, 0), ncx - 1)
-        iz = min(max(iz, 0), ncz - 1)
-        iz_lo, iz_hi, ix_lo, ix_hi = neighbour_cell_rows(iz * ncx + ix, ncx, ncz)
+        iz_lo, iz_hi, ix_lo, ix_hi = neighbour_cell_rows(c, ncx, ncz)
         best = radius2
         psi_best = 1.0
         for jz in range(iz_lo, iz_hi + 1):
@@ -488,16 +489,10 @@ def make_wall_function(kernel: str):
         for a in prange(x.shape[0]):
             if kind[a] == 1:
                 continue
-            ix = int(math.floor((x[a] - w_x0) * inv_w))
-            iz = int(math.floor((z[a] - w_z0) * inv_w))
-            if (ix < -CELL_REACH or iz < -CELL_REACH or ix >= w_ncx + CELL_REACH
-                    or iz >= w_ncz + CELL_REACH):
+            c = wall_list_cell(x[a], z[a], w_x0, w_z0, inv_w, w_ncx, w_ncz)
+            if c < 0 or not near[c]:
                 continue
-            ix = min(max(ix, 0), w_ncx - 1)
-            iz = min(max(iz, 0), w_ncz - 1)
-            if not near[iz * w_ncx + ix]:
-                continue
-            iz_lo, iz_hi, ix_lo, ix_hi = neighbour_cell_rows(iz * w_ncx + ix, w_ncx, w_ncz)
+            iz_lo, iz_hi, ix_lo, ix_hi = neighbour_cell_rows(c, w_ncx, w_ncz)
             fx = 0.0
             fz = 0.0
             for jz in range(iz_lo, iz_hi + 1):

@@ -6,7 +6,10 @@ The head falls as the tank drains, so one run sweeps the heads; the crest discha
 upstream head are read frame by frame and averaged over consecutive windows
 (``sphillway.validation.hager_schwalt.analyse_draining_tank``), and each window's discharge
 error at its head is set beside the study's errors and our steady runs
-(``benchmarks/results/validation/hager_schwalt.json``, if present).
+(``benchmarks/results/validation/hager_schwalt.json``, if present).  The window errors swing
+with the tank's seiche; the run's one like-for-like number is the error by volume over the
+measured heads (``hager_schwalt.volume_discharge_error``: the water passed against what the
+experimental law passes at the simulated heads, frame by frame), printed and in the JSON.
 
     PYTHONPATH=src python3 benchmarks/validation/draining_tank.py --dx 0.01
     PYTHONPATH=src python3 benchmarks/validation/draining_tank.py --dx 0.02 --t-end 4 --tag quick
@@ -65,7 +68,11 @@ def figure(res, steady, path):
     ax.axhline(0.0, color="k", lw=0.8)
     ax.set_xlabel("upstream head $H_o$ (m)")
     ax.set_ylabel("discharge error at the simulated head (%)")
-    ax.set_title("Hager & Schwalt weir: draining tank (the study's set-up)")
+    vol = res["analysis"].get("volume_error", {}).get("all", {})
+    by_volume = (f"; by volume over the measured heads {100 * vol['error']:+.1f} %"
+                 if vol.get("frames") else "")
+    ax.set_title("Hager & Schwalt weir: draining tank (the study's set-up)" + by_volume,
+                 fontsize=9)
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
     fig.tight_layout()
@@ -144,6 +151,14 @@ def main(argv=None) -> int:
         print(f"in the measured range: {100 * np.min(ok):+.1f} ... {100 * np.max(ok):+.1f} %  "
               f"(wall {run['wall_s']:.0f} s, {run['steps']} steps, "
               f"{run['particles_initial']} particles)")
+    vol = analysis["volume_error"]
+    for part, label in (("all", "measured range"), ("lower", "lower half"),
+                        ("upper", "upper half")):
+        v = vol[part]
+        if v["frames"]:
+            print(f"by volume, {label} (H_o {v['H_lo']:.4f}-{v['H_hi']:.4f} m, "
+                  f"{v['frames']} frames, t {v['t_first']:.2f}-{v['t_last']:.2f} s): "
+                  f"{100 * v['error']:+.1f} %")
     print(f"wrote {out / stem}.csv, .json, .png")
     return 0
 

@@ -42,6 +42,37 @@ def test_boundary_layer_error_takes_the_crest_layer_off_the_simulated_discharge(
     assert math.isnan(hs.boundary_layer_error(q_exp, 0.001))
 
 
+def test_volume_discharge_error_of_a_draining_run():
+    """ε_V = Σ q Δt / Σ q_exp(H) Δt - 1 over the frames with the head in the measured range.
+    References: a discharge (1 + e) q_exp(H) gives e to round-off whatever H does; frames
+    outside the band do not count; a discharge that lags a seiche of the head by a quarter
+    period, over whole periods, reads 0 by volume (it is the law's own series, shifted),
+    where the mean of the frames' errors reads +0.5 % and 0.5 s window means are off by up
+    to 14 % (computed here by brute force)."""
+    t = np.arange(0.0, 20.0, 0.05)
+    period, lag = 2.5, 0.625
+    H = 0.15 + 0.01 * np.sin(2 * np.pi * t / period)
+    q = 1.07 * hs.experimental_discharge(H)
+    H_start = np.where(t < 1.0, 0.30, H)  # the first frames above the measured range
+    q_start = np.where(t < 1.0, 10.0, q)
+    res = hs.volume_discharge_error(t, q_start, H_start)
+    assert res["error"] == pytest.approx(0.07, abs=1e-12)
+    assert res["frames"] == int(np.sum(t >= 1.0 - 1e-9)) and res["t_first"] == pytest.approx(1.0)
+    assert (res["H_lo"], res["H_hi"]) == (pytest.approx(0.0607), pytest.approx(0.2047))
+    # a band no frame reaches
+    none = hs.volume_discharge_error(t, q, H, H_lo=0.17)
+    assert none["frames"] == 0 and math.isnan(none["error"])
+    # a lagging discharge: window errors swing, the volume error does not
+    q_lag = hs.experimental_discharge(0.15 + 0.01 * np.sin(2 * np.pi * (t - lag) / period))
+    ev = hs.volume_discharge_error(t, q_lag, H)["error"]
+    assert abs(ev) < 1e-3
+    assert np.mean(q_lag / hs.experimental_discharge(H)) - 1 > 0.004
+    win = np.floor(t / 0.5)
+    errs = [np.mean(q_lag[win == b]) / hs.experimental_discharge(np.mean(H[win == b])) - 1
+            for b in np.unique(win)]
+    assert max(abs(e) for e in errs) > 0.1
+
+
 def test_approach_level_solves_the_total_head():
     for H, q in zip(*hs.measured()[:2]):
         h = hs.approach_level(q, H)

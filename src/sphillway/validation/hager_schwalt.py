@@ -57,7 +57,8 @@ from .common import frame_window, read_data, run_steady, scheme_options
 __all__ = ["WEIR_HEIGHT", "CREST_LENGTH", "measured", "experimental_discharge",
            "boundary_layer_error", "approach_level", "default_reach", "upstream_section",
            "UPSTREAM_SECTION",
-           "weir_case", "weir_tank_case", "analyse_weir", "analyse_draining_tank", "run_weir",
+           "weir_case", "weir_tank_case", "analyse_weir", "analyse_draining_tank",
+           "volume_discharge_error", "run_weir",
            "STEADY_DEFAULTS", "WEIR_SCHEME"]
 
 #: the scheme of the weir runs unless told otherwise: the validation scheme
@@ -270,6 +271,37 @@ def analyse_weir(path, t_from, t_to=math.inf, *, upstream_x=None, series_from=0.
             "crest_free_surface": fs, "crest_pressure": cp, "series": series}
 
 
+def volume_discharge_error(t, q, H_o, H_lo=None, H_hi=None):
+    """Discharge error of a draining run over a band of heads, by volume: over the frames
+    whose head ``H_o`` (m) lies in ``[H_lo, H_hi]`` (default Hager & Schwalt's measured range,
+    0.0607-0.2047 m),
+
+        ε_V = Σ q_i Δt_i / Σ q_exp(H_o,i) Δt_i - 1,
+
+    the water the simulated crest passed (``q``, m²/s, at times ``t``, s) against what the
+    experimental law passes at the simulated heads over the same frames; ``Δt_i`` is the
+    frame's share of the time axis (half the interval to each neighbour).  A window error
+    compares a window's mean discharge with its mean head, and in the tank the two belong to
+    different moments of a seiche (docs/validation.md, "The study's draining tank"); summed
+    over several seiche periods the phase cancels, so ε_V is the one number of the run to set
+    beside the study's errors.  Returns ``{"error", "frames", "t_first", "t_last", "H_lo",
+    "H_hi"}`` (``error`` NaN, ``frames`` 0 when no frame's head is in the band)."""
+    t, q, H = (np.asarray(v, dtype=float) for v in (t, q, H_o))
+    H_meas = measured()[0]
+    H_lo = float(H_meas[0]) if H_lo is None else float(H_lo)
+    H_hi = float(H_meas[-1]) if H_hi is None else float(H_hi)
+    dt = np.gradient(t) if t.size > 1 else np.ones_like(t)
+    sel = (H >= H_lo) & (H <= H_hi) & np.isfinite(q)
+    if not sel.any():
+        return {"error": math.nan, "frames": 0, "t_first": math.nan, "t_last": math.nan,
+                "H_lo": H_lo, "H_hi": H_hi}
+    passed = float(np.sum(q[sel] * dt[sel]))
+    law = float(np.sum(experimental_discharge(H[sel]) * dt[sel]))
+    return {"error": passed / law - 1.0, "frames": int(sel.sum()),
+            "t_first": float(t[sel][0]), "t_last": float(t[sel][-1]), "H_lo": H_lo,
+            "H_hi": H_hi}
+
+
 def analyse_draining_tank(path, t_from=1.0, window=0.5):
     """Quasi-steady discharge errors of a draining-tank run (:func:`weir_tank_case`, the
     study's set-up): the per-frame crest discharge ``q`` and upstream head ``H_o`` from
@@ -281,7 +313,8 @@ def analyse_draining_tank(path, t_from=1.0, window=0.5):
     the discharge section (a least-squares slope over the window), an independent check of
     the kernel-flux ``q``.  Returns ``{"path", "dx",
     "t_from", "window", "windows": [{"t", "H_o", "q", "q_exp_at_H", "error", "q_storage",
-    "in_range"}, ...]}``."""
+    "in_range"}, ...], "volume_error"}``, the last :func:`volume_discharge_error` over the
+    measured range and over its lower and upper halves (``{"all", "lower", "upper"}``)."""
     idx = frame_window(path, t_from)
     if not idx:
         raise ValueError(f"{path}: no frame after t = {t_from} s")
@@ -307,8 +340,12 @@ def analyse_draining_tank(path, t_from=1.0, window=0.5):
         windows.append({"t": float(np.mean(t[sel])), "H_o": Hm, "q": qm, "q_exp_at_H": q_exp,
                         "error": (qm - q_exp) / q_exp, "q_storage": q_store,
                         "in_range": bool(H_meas[0] <= Hm <= H_meas[-1])})
+    H_mid = 0.5 * (H_meas[0] + H_meas[-1])
+    volume = {"all": volume_discharge_error(t, q, H),
+              "lower": volume_discharge_error(t, q, H, H_hi=H_mid),
+              "upper": volume_discharge_error(t, q, H, H_lo=H_mid)}
     return {"path": str(path), "dx": out.dx, "t_from": t_from, "window": window,
-            "windows": windows}
+            "windows": windows, "volume_error": volume}
 
 
 def run_weir(H_o, dx, out_dir, scheme=WEIR_SCHEME, *, window=None, log=None,

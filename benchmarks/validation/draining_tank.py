@@ -60,6 +60,12 @@ def figure(res, steady, path):
     if out:
         ax.plot([w["H_o"] for w in out], [100 * w["error"] for w in out], "o", ms=3,
                 mfc="none", color="C0", label="(head outside the measured range)")
+    bands = [v for v in res["analysis"].get("volume_error", {}).get("by_head", [])
+             if v["frames"]]
+    if bands:
+        ax.plot([v["H_measured"] for v in bands], [100 * v["error"] for v in bands], "D",
+                ms=6, color="C0", label="sphillway, draining tank, by volume over each "
+                                        "head's band")
     for dx_s, err in sorted(study.items()):
         ax.plot(H, err, "s--", ms=4, label=f"2013 study, dx = {dx_s:g} m")
     for dx_s, rows in sorted(steady.items()):
@@ -152,13 +158,15 @@ def main(argv=None) -> int:
               f"(wall {run['wall_s']:.0f} s, {run['steps']} steps, "
               f"{run['particles_initial']} particles)")
     vol = analysis["volume_error"]
-    for part, label in (("all", "measured range"), ("lower", "lower half"),
-                        ("upper", "upper half")):
-        v = vol[part]
-        if v["frames"]:
-            print(f"by volume, {label} (H_o {v['H_lo']:.4f}-{v['H_hi']:.4f} m, "
-                  f"{v['frames']} frames, t {v['t_first']:.2f}-{v['t_last']:.2f} s): "
-                  f"{100 * v['error']:+.1f} %")
+    _, _, study = hs.measured()
+    print("error by volume (the water passed against the law's at the simulated heads):")
+    print(f"{'heads (m)':>15} {'frames':>6} {'t (s)':>11} {'error':>7}  study dx = {args.dx:g} m")
+    for k, v in enumerate([vol["all"]] + vol["by_head"]):
+        ref = (f"{study[args.dx][k - 1]:+.1f} %" if k and args.dx in study
+               else "" if k else "(all heads)")
+        err = f"{100 * v['error']:+6.1f}%" if v["frames"] else "    -"
+        span = (f"{v['t_first']:5.2f}-{v['t_last']:5.2f}" if v["frames"] else "-")
+        print(f"{v['H_lo']:.4f}-{v['H_hi']:.4f} {v['frames']:6d} {span:>11} {err:>7}  {ref}")
     print(f"wrote {out / stem}.csv, .json, .png")
     return 0
 

@@ -35,6 +35,11 @@ def test_draining_tank_runs_and_drains(tank):
     # heads between the initial 0.375 m and the measured range's top, all finite
     assert all(0.2 < x["H_o"] < 0.375 and math.isfinite(x["error"]) for x in w)
     assert not any(x["in_range"] for x in w)
+    # so no frame counts towards the error by volume, over the range or any head's band
+    vol = res["volume_error"]
+    assert vol["all"]["frames"] == 0 and math.isnan(vol["all"]["error"])
+    assert [v["H_measured"] for v in vol["by_head"]] == pytest.approx(hs.measured()[0])
+    assert all(v["frames"] == 0 for v in vol["by_head"])
 
 
 def test_crest_discharge_equals_the_fall_of_the_stored_water(tank):

@@ -314,7 +314,10 @@ def analyse_draining_tank(path, t_from=1.0, window=0.5):
     the kernel-flux ``q``.  Returns ``{"path", "dx",
     "t_from", "window", "windows": [{"t", "H_o", "q", "q_exp_at_H", "error", "q_storage",
     "in_range"}, ...], "volume_error"}``, the last :func:`volume_discharge_error` over the
-    measured range and over its lower and upper halves (``{"all", "lower", "upper"}``)."""
+    measured range (``"all"``) and over a band of heads around each measured head, bounded by
+    the geometric midpoints to its neighbours (``"by_head"``: a list, each entry with
+    ``"H_measured"``); a band the head crosses in less than a seiche period (about 2-3 s)
+    keeps part of the phase error."""
     idx = frame_window(path, t_from)
     if not idx:
         raise ValueError(f"{path}: no frame after t = {t_from} s")
@@ -340,10 +343,13 @@ def analyse_draining_tank(path, t_from=1.0, window=0.5):
         windows.append({"t": float(np.mean(t[sel])), "H_o": Hm, "q": qm, "q_exp_at_H": q_exp,
                         "error": (qm - q_exp) / q_exp, "q_storage": q_store,
                         "in_range": bool(H_meas[0] <= Hm <= H_meas[-1])})
-    H_mid = 0.5 * (H_meas[0] + H_meas[-1])
+    # one band of heads around each measured head, bounded by the geometric midpoints to
+    # its neighbours (the range's ends outside)
+    edges = np.concatenate(([H_meas[0]], np.sqrt(H_meas[1:] * H_meas[:-1]), [H_meas[-1]]))
     volume = {"all": volume_discharge_error(t, q, H),
-              "lower": volume_discharge_error(t, q, H, H_hi=H_mid),
-              "upper": volume_discharge_error(t, q, H, H_lo=H_mid)}
+              "by_head": [{"H_measured": float(Hk),
+                           **volume_discharge_error(t, q, H, H_lo=lo, H_hi=hi)}
+                          for Hk, lo, hi in zip(H_meas, edges[:-1], edges[1:])]}
     return {"path": str(path), "dx": out.dx, "t_from": t_from, "window": window,
             "windows": windows, "volume_error": volume}
 

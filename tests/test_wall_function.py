@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 from sphillway.boundaries import (KARMAN, LOG_LAW_E, SUBLAYER_Y_PLUS,
-                                  WALL_FUNCTION_MIN_SUPPORT, full_wall_support,
+                                  WALL_FUNCTION_MIN_DISTANCE, WALL_FUNCTION_MIN_SUPPORT,
+                                  full_wall_support,
                                   log_law_friction_velocity, make_wall_function)
 from sphillway.case import Case, CaseError
 from sphillway.kernels import get_kernel
@@ -86,20 +87,18 @@ def _run_pass(b, k_s=0.0):
         cl.order, cl.cell_start, cl.ncx, cl.ncz, cl.x0, cl.z0, cl.size,
         b["wx"], b["wz"], b["wnx"], b["wnz"], b["wdb"],
         wc.order, wc.cell_start, wc.ncx, wc.ncz, wc.x0, wc.z0, wc.size, near,
-        b["h"], 0.75 * b["dx"], NU, k_s,
+        b["h"], 0.75 * b["dx"], WALL_FUNCTION_MIN_DISTANCE * b["dx"], NU, k_s,
         WALL_FUNCTION_MIN_SUPPORT * full_wall_support("cubic_spline", b["h"], b["dx"],
                                                       0.75 * b["dx"]),
         shear, ax, az)
     return ax, az, shear
 
 
-@pytest.mark.parametrize("U", [0.7, -0.4])
-def test_wall_shear_total_equals_brute_force_log_law_stress(U):
-    b = _block_over_a_floor(U)
-    ax, az, _ = _run_pass(b)
+def _brute_force_stress(b, U):
+    """ρ0 Σ_k u_τ,k² Δb_k over the wall particles that see enough water (numpy, per pair)."""
     W = get_kernel("cubic_spline").w
     expected = 0.0
-    for k in range(b["wx"].size):  # brute force over every wall particle and fluid particle
+    for k in range(b["wx"].size):
         dxk, dzk = b["x"] - b["wx"][k], b["z"] - b["wz"][k]
         r = np.hypot(dxk, dzk)
         front = (r < 2 * b["h"]) & (dzk > 0)
@@ -107,8 +106,17 @@ def test_wall_shear_total_equals_brute_force_log_law_stress(U):
         if vw.sum() < WALL_FUNCTION_MIN_SUPPORT * full_wall_support(
                 "cubic_spline", b["h"], b["dx"], 0.75 * b["dx"]):
             continue
-        y = np.sum(vw * (dzk[front] - 0.75 * b["dx"])) / vw.sum()
+        y = np.sum(vw * np.maximum(dzk[front] - 0.75 * b["dx"], 0.0)) / vw.sum()
+        y = max(y, WALL_FUNCTION_MIN_DISTANCE * b["dx"])
         expected += b["rho0"] * log_law_friction_velocity(abs(U), y, NU, 0.0) ** 2 * b["dx"]
+    return expected
+
+
+@pytest.mark.parametrize("U", [0.7, -0.4])
+def test_wall_shear_total_equals_brute_force_log_law_stress(U):
+    b = _block_over_a_floor(U)
+    ax, az, _ = _run_pass(b)
+    expected = _brute_force_stress(b, U)
     total = np.sum(b["mass"] * ax)
     assert expected > 0
     # the force opposes the flow, has no normal part on a floor, and is the walls' stress
@@ -117,6 +125,25 @@ def test_wall_shear_total_equals_brute_force_log_law_stress(U):
     assert np.max(np.abs(az)) == 0.0
     # it acts on the water next to the wall only (within 2h of the wall row)
     assert np.all(ax[b["z"] > 2 * b["h"] - 0.75 * b["dx"]] == 0.0)
+
+
+def test_wall_shear_of_water_squeezed_onto_the_wall_line_stays_bounded():
+    """A film of one row lying on the wall line (1e-9 m in front of it, as water pressed into
+    a step's corner): the law is read at WALL_FUNCTION_MIN_DISTANCE dx, not at 1e-9 m, where
+    the viscous sublayer's u_τ² = ν U / y would be 10⁶ times larger (the blow-up of a
+    spillway at dx = 0.005 m).  Reference: the brute-force stress with the same floor."""
+    U = 3.0
+    b = _block_over_a_floor(U, nz=1)
+    b["z"] = np.full(b["x"].size, 1e-9)
+    ax, az, _ = _run_pass(b)
+    expected = _brute_force_stress(b, U)
+    assert expected > 0
+    assert np.sum(b["mass"] * ax) == pytest.approx(-expected, rel=1e-10)
+    floor = log_law_friction_velocity(U, WALL_FUNCTION_MIN_DISTANCE * b["dx"], NU, 0.0)
+    unfloored = log_law_friction_velocity(U, 1e-9, NU, 0.0)
+    assert unfloored ** 2 > 1e4 * floor ** 2
+    # a few m/s² (the log law at a quarter spacing), not the 10⁶ of the unfloored sublayer
+    assert np.max(np.abs(ax)) < 50.0
 
 
 def test_wall_shear_zero_for_water_at_rest_or_beyond_reach():

@@ -42,7 +42,8 @@ from .neighbours import CELL_REACH, build_cell_list, neighbour_cell_rows
 __all__ = ["WallParticles", "rogers_dalrymple_force", "repulsive_wall_acceleration",
            "count_leaks", "WALL_MODELS", "mdbc_ghost_nodes", "make_mdbc_density",
            "MDBC_SINGULAR_TOL", "log_law_friction_velocity",
-           "make_wall_function", "full_wall_support", "drop_wallward_shift"]
+           "make_wall_function", "full_wall_support", "drop_wallward_shift",
+           "wall_list_cell", "WALL_FUNCTION_MIN_SUPPORT", "WALL_FUNCTION_MIN_DISTANCE"]
 
 #: ``|det A|`` of the mDBC fit (coordinates scaled by ``h``) below which the ghost node uses
 #: the Shepard value (zeroth order) instead of the linear fit: a ghost node that sees only a
@@ -376,6 +377,13 @@ SUBLAYER_Y_PLUS = _sublayer_joint(KARMAN, LOG_LAW_E)
 #: splash, a drying film) to define a near-wall velocity: no shear.  The sum is small anyway
 #: (0.125 with the cubic spline, h = 1.3 dx): the row stands 0.75 dx behind the wall line.
 WALL_FUNCTION_MIN_SUPPORT = 0.5
+#: the wall distance ``y_k`` the law is read at is taken no smaller than this many particle
+#: spacings.  Under a lattice ``y_k`` is 0.51 dx (the first row, dx/2 in front of the wall
+#: line, carries most of the kernel weight); a much smaller one comes only from water squeezed
+#: against the wall line, in a step's corner or at an impact, where the viscous sublayer's
+#: ``u_τ² = ν U / y`` grows without bound (a spillway at dx = 0.005 m met y ~ 1e-9 m and
+#: 2.4e6 m/s² at one particle and blew up)
+WALL_FUNCTION_MIN_DISTANCE = 0.25
 
 
 @njit(inline="always", cache=True)
@@ -430,8 +438,8 @@ def make_wall_function(kernel: str):
     hands it to the water in front as a force against the flow:
 
     - at the wall particle, the kernel-weighted fluid velocity along the wall ``U_k`` and
-      distance from the wall line ``y_k`` (``ψ`` less ``offset``), over the fluid particles
-      within ``2h`` in front of it: ``U_k = Σ_b V_b W_bk u_b·t_k / S_k``,
+      distance from the wall line ``y_k`` (``ψ`` less ``offset``, at least ``y_min``), over
+      the fluid particles within ``2h`` in front of it: ``U_k = Σ_b V_b W_bk u_b·t_k / S_k``,
       ``S_k = Σ_b V_b W_bk``;
     - the segment ``Δb_k`` of wall the particle stands for takes the force ``τ_k Δb_k`` (N/m)
       from the fluid, shared out in proportion to ``V_a W_ak``, so that fluid particle ``a``
@@ -441,8 +449,9 @@ def make_wall_function(kernel: str):
 
     ``wall_shear(x, z, u, w, rho, mass, kind, order, cell_start, ncx, ncz, x0, z0, cell_size,
     wx, wz, wnx, wnz, wdb, w_order, w_cell_start, w_ncx, w_ncz, w_x0, w_z0, w_cell_size, near,
-    h, offset, nu, k_s, min_support, shear, ax, az)`` adds to ``ax, az``; the first cell list is
-    the fluid's, the second the wall particles'; a wall particle with ``S_k < min_support``
+    h, offset, y_min, nu, k_s, min_support, shear, ax, az)`` adds to ``ax, az``; the first cell
+    list is the fluid's, the second the wall particles'; ``y_min`` (m) is
+    ``WALL_FUNCTION_MIN_DISTANCE`` dx; a wall particle with ``S_k < min_support``
     gives no shear (``WALL_FUNCTION_MIN_SUPPORT`` times :func:`full_wall_support`); ``shear``
     (one entry per wall particle) is scratch and returns ``u_τ² Δb / S`` (signed along ``t``).
     """
@@ -451,7 +460,7 @@ def make_wall_function(kernel: str):
     @njit(cache=True, parallel=True, fastmath=True)
     def wall_shear(x, z, u, w, rho, mass, kind, order, cell_start, ncx, ncz, x0, z0, cell_size,
                    wx, wz, wnx, wnz, wdb, w_order, w_cell_start, w_ncx, w_ncz, w_x0, w_z0,
-                   w_cell_size, near, h, offset, nu, k_s, min_support, shear, ax, az):
+                   w_cell_size, near, h, offset, y_min, nu, k_s, min_support, shear, ax, az):
         support2 = 4.0 * h * h
         inv_cell = 1.0 / cell_size
         # 1. at each wall particle: the near-wall velocity, its distance and u_τ
@@ -482,7 +491,7 @@ def make_wall_function(kernel: str):
                 shear[k] = 0.0
                 continue
             U = su / s
-            u_tau = log_law_friction_velocity(abs(U), sy / s, nu, k_s)
+            u_tau = log_law_friction_velocity(abs(U), max(sy / s, y_min), nu, k_s)
             shear[k] = math.copysign(u_tau * u_tau * wdb[k] / s, U)
         # 2. at each fluid particle: its share of the stress of the wall particles around it
         inv_w = 1.0 / w_cell_size

@@ -23,9 +23,10 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .boundaries import (WALL_FUNCTION_MIN_SUPPORT, WallParticles, count_leaks,
-                         drop_wallward_shift, full_wall_support, make_mdbc_density,
-                         make_wall_function, mdbc_ghost_nodes, repulsive_wall_acceleration)
+from .boundaries import (WALL_FUNCTION_MIN_DISTANCE, WALL_FUNCTION_MIN_SUPPORT, WallParticles,
+                         count_leaks, drop_wallward_shift, full_wall_support,
+                         make_mdbc_density, make_wall_function, mdbc_ghost_nodes,
+                         repulsive_wall_acceleration)
 from .case import Case
 from .constants import RHO0, SPS_CI, TAIT_GAMMA
 from .corrections import (FILTER_PASSES, LOOP_DENSITY_TERMS, gradient_correction_factors,
@@ -154,6 +155,7 @@ class Simulation:
             self._wall_shear = np.zeros(len(self.walls))
             # distance of the wall line in front of the repulsive row (m)
             self._wall_offset = REPULSIVE_ROW_OFFSET * dx
+            self._wall_min_distance = WALL_FUNCTION_MIN_DISTANCE * dx
             self._wall_min_support = WALL_FUNCTION_MIN_SUPPORT * full_wall_support(
                 ph["kernel"], h, dx, self._wall_offset)
             self._wall_roughness = ph["wall_roughness"]
@@ -247,7 +249,8 @@ class Simulation:
                                     cl.order, cl.cell_start, cl.ncx, cl.ncz, cl.x0, cl.z0,
                                     cl.size, w.x, w.z, w.nx, w.nz, w.spacing,
                                     wc.order, wc.cell_start, wc.ncx, wc.ncz, wc.x0, wc.z0,
-                                    wc.size, self._wall_near, k.h, self._wall_offset, k.nu0,
+                                    wc.size, self._wall_near, k.h, self._wall_offset,
+                                    self._wall_min_distance, k.nu0,
                                     self._wall_roughness, self._wall_min_support,
                                     self._wall_shear, f["ax"], f["az"])
 

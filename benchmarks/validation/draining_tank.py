@@ -107,6 +107,10 @@ def main(argv=None) -> int:
                     help="start of the analysis (s): after the start-up surge over the crest")
     ap.add_argument("--window", type=float, default=0.5, help="averaging window (s)")
     ap.add_argument("--scheme", default=hs.WEIR_SCHEME, choices=sorted(SCHEMES))
+    ap.add_argument("--coef-c", type=float, default=15.0,
+                    help="sound speed c0 = coef_c sqrt(g h0), h0 the tank's initial depth "
+                         "(weir_tank_case's default 15); the repulsive walls' force grows as "
+                         "c0², so this also sets how far the water stands off the crest")
     ap.add_argument("--threads", type=int, default=0)
     ap.add_argument("--tag", default="")
     ap.add_argument("--keep", action="store_true", help="keep the HDF5 run file")
@@ -127,7 +131,7 @@ def main(argv=None) -> int:
         run = res["run"]
     else:
         case = hs.weir_tank_case(args.dx, args.scheme, t_end=args.t_end, threads=args.threads,
-                                 path=h5)
+                                 path=h5, coef_c=args.coef_c)
         run = run_case(case, h5, log=lambda msg: print(msg, file=sys.stderr, flush=True))
         if run["error"]:
             print(f"run stopped: {run['error']}", file=sys.stderr)

@@ -6,10 +6,11 @@ The head falls as the tank drains, so one run sweeps the heads; the crest discha
 upstream head are read frame by frame and averaged over consecutive windows
 (``sphillway.validation.hager_schwalt.analyse_draining_tank``), and each window's discharge
 error at its head is set beside the study's errors and our steady runs
-(``benchmarks/results/validation/hager_schwalt.json``, if present).  The window errors swing
-with the tank's seiche; the run's one like-for-like number is the error by volume over the
-measured heads (``hager_schwalt.volume_discharge_error``: the water passed against what the
-experimental law passes at the simulated heads, frame by frame), printed and in the JSON.
+(``benchmarks/results/validation/hager_schwalt*_sharp_corners.json``, if present).  The
+window errors swing with the tank's seiche; the like-for-like numbers are the errors by
+volume (``hager_schwalt.volume_discharge_error``: the water passed against what the
+experimental law passes at the simulated heads, frame by frame) over the measured heads and
+over a band around each measured head, printed, in the JSON and on the figure.
 
     PYTHONPATH=src python3 benchmarks/validation/draining_tank.py --dx 0.01
     PYTHONPATH=src python3 benchmarks/validation/draining_tank.py --dx 0.02 --t-end 4 --tag quick
@@ -86,15 +87,22 @@ def figure(res, steady, path):
     plt.close(fig)
 
 
+#: the steady weir runs with today's default corners (sixteenth session on), by spacing
+STEADY_RESULTS = ("hager_schwalt_sharp_corners.json", "hager_schwalt_dx0075_sharp_corners.json",
+                  "hager_schwalt_dx005_sharp_corners.json")
+
+
 def steady_errors(out: Path) -> dict:
-    """``{dx: [(H_o sim, error %), ...]}`` of the steady weir runs, where recorded."""
-    f = out / "hager_schwalt.json"
-    if not f.exists():
-        return {}
+    """``{dx: [(H_o sim, error %), ...]}`` of the steady weir runs (``STEADY_RESULTS``), where
+    recorded."""
     res = {}
-    for r in json.loads(f.read_text()).get("results", []):
-        if not r.get("failed") and r.get("H_o") is not None:
-            res.setdefault(r["dx"], []).append((r["H_o"], 100 * r["error"]))
+    for name in STEADY_RESULTS:
+        f = out / name
+        if not f.exists():
+            continue
+        for r in json.loads(f.read_text()).get("results", []):
+            if not r.get("failed") and r.get("H_o") is not None:
+                res.setdefault(r["dx"], []).append((r["H_o"], 100 * r["error"]))
     return {k: sorted(v) for k, v in res.items()}
 
 

@@ -344,7 +344,7 @@ def analyse_draining_tank(path, t_from=1.0, window=0.5):
                         "error": (qm - q_exp) / q_exp, "q_storage": q_store,
                         "in_range": bool(H_meas[0] <= Hm <= H_meas[-1])})
     # one band of heads around each measured head, bounded by the geometric midpoints to
-    # its neighbours (the range's ends outside)
+    # its neighbours; the lowest and the highest band stop at the measured range's ends
     edges = np.concatenate(([H_meas[0]], np.sqrt(H_meas[1:] * H_meas[:-1]), [H_meas[-1]]))
     volume = {"all": volume_discharge_error(t, q, H),
               "by_head": [{"H_measured": float(Hk),

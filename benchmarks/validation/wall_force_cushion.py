@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -27,9 +27,16 @@ import numpy as np
 import sphillway
 from sphillway.analysis import read_output
 from sphillway.validation import hager_schwalt as hs
+from sphillway.validation.common import write_json
 
 ROOT = Path(__file__).resolve().parents[2]
-TANK_LEVEL = 0.776  # m: weir_tank_case's fill at rest, 0.375 m above the 0.401 m crest
+
+
+def tank_level(dx):
+    """Still-water level (m above the tank floor) of the draining tank at rest
+    (``hager_schwalt.weir_tank_case``): the weir's height plus the initial head."""
+    g = hs.weir_tank_case(dx).geometry
+    return g["weir_height"] + g["initial_head"]
 
 
 def run(H_o, dx, level, threads, h5):
@@ -54,17 +61,19 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--H-o", type=float, default=0.0844, help="measured head (m)")
     ap.add_argument("--dx", type=float, default=0.01)
-    ap.add_argument("--level", type=float, default=TANK_LEVEL,
-                    help="still-water level (m) for the wall force's depth factor")
+    ap.add_argument("--level", type=float, default=None,
+                    help="still-water level (m) for the wall force's depth factor (default: "
+                         "the draining tank's at rest, 0.776 m)")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--tag", default="")
     ap.add_argument("--keep", action="store_true")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "validation"))
     args = ap.parse_args(argv)
+    level = tank_level(args.dx) if args.level is None else args.level
     out = Path(args.out)
     (out / "runs").mkdir(parents=True, exist_ok=True)
     rows = {}
-    for name, level in (("as_run", None), ("tank_level", args.level)):
+    for name, level in (("as_run", None), ("tank_level", level)):
         h5 = out / "runs" / f"cushion_{name}.h5"
         rows[name] = run(args.H_o, args.dx, level, args.threads, h5)
         r = rows[name]
@@ -74,11 +83,10 @@ def main(argv=None) -> int:
             for suffix in (".h5", ".xdmf", ".ckpt.h5", ".json"):
                 h5.with_suffix(suffix).unlink(missing_ok=True)
     stem = "wall_force_cushion" + (f"_{args.tag}" if args.tag else "")
-    (out / f"{stem}.json").write_text(json.dumps(
-        {"H_o_measured": args.H_o, "dx": args.dx, "runs": rows,
-         "command": "PYTHONPATH=src python3 benchmarks/validation/wall_force_cushion.py "
-                    + " ".join(argv if argv is not None else __import__("sys").argv[1:])},
-        indent=2))
+    write_json(out / f"{stem}.json",
+               {"H_o_measured": args.H_o, "dx": args.dx, "runs": rows,
+                "command": "PYTHONPATH=src python3 benchmarks/validation/wall_force_cushion.py "
+                           + " ".join(argv if argv is not None else sys.argv[1:])})
     print(f"wrote {out / stem}.json")
     return 0
 

@@ -6,7 +6,9 @@ upstream corner and ten steps of 0.05 m x 0.10 m (1V:2H).  Instead of the study'
 draining tank, a short inflow reach holds the level of the chosen discharge
 (``geometry.upstream = "inflow"``, ``inflow_control = "level"``, ``docs/open_boundaries.md``)
 and water past the apron leaves through the open end, so the flow becomes steady in a few
-seconds.  The last 2 s (1 s with ``--quick``) are time-averaged by
+seconds.  The scheme is the validation scheme (``sphillway.validation.VALIDATION_SCHEME``:
+δ-SPH Fourtakas, no XSPH, repulsive walls with the log-law wall function).  The last 2 s (1 s
+with ``--quick``) are time-averaged by
 :func:`sphillway.validation.meireles_matos.analyse_spillway`: discharge and depth at the
 critical section, and at each step edge the clear-water depth, the boundary layer, the
 energy loss, with the inception point against Meireles & Matos's relations

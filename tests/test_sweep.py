@@ -277,10 +277,12 @@ def test_example_sweeps_are_valid():
     assert len(night.tasks) == len(fine.tasks) == 78
     assert night.settings["dx"] == 0.01 and fine.settings["dx"] == 0.005
     # XSPH off in every thesis task: with it a third of the tasks stop at dx = 0.01 m
-    # (docs/study.md); δ-SPH Fourtakas as in the validation
+    # (docs/study.md); δ-SPH Fourtakas as in the validation, free-slip walls (the base scheme
+    # the design study was run with; the validation scheme adds the wall function)
     for t in night.tasks + fine.tasks:
         assert t["case"]["physics"]["xsph"] == 0.0
         assert t["case"]["physics"]["density_filter"] == "delta_fourtakas"
+        assert t["case"]["physics"]["wall_function"] == "none"
     # the cavitation sweep: exactly the group-2 tasks of the night sweep, same cases
     cav = load_sweep(d / "thesis_cavitation.toml")
     group2 = {t["name"]: t["case"] for t in night.tasks if t["parameters"]["group"] == 2}

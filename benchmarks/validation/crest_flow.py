@@ -103,7 +103,7 @@ def main(argv=None):
     ap.add_argument("--dx", type=float, default=0.01, help="particle spacing (m)")
     ap.add_argument("--t-end", type=float, default=10.0, help="run length (s)")
     ap.add_argument("--threads", type=int, default=1)
-    ap.add_argument("--scheme", default=mm.DEFAULT_SCHEME,
+    ap.add_argument("--scheme", default=mm.VALIDATION_SCHEME,
                     help="scheme name (sphillway.validation.SCHEMES) or a JSON dict "
                          '\'{"physics": {...}}\' (default: the validation scheme)')
     ap.add_argument("--windows", default=WINDOWS, help="averaging windows, 't0-t1,...' (s)")

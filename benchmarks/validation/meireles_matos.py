@@ -33,7 +33,7 @@ import numpy as np
 from sphillway import hydraulics as hy
 from sphillway.analysis.profiles import inception_point
 from sphillway.validation import SCHEMES, meireles_matos as mm
-from sphillway.validation.common import DEFAULT_SCHEME, jsonable, write_csv, write_json
+from sphillway.validation.common import VALIDATION_SCHEME, jsonable, write_csv, write_json
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -140,7 +140,7 @@ def main(argv=None):
     ap.add_argument("--dx", type=float, nargs="+", default=[0.01, 0.0075, 0.005])
     ap.add_argument("--hc-hs", type=float, nargs="+", default=[r["hc_over_hs"] for r in mm.measured()],
                     help="which of the four discharges (by h_c/h_s)")
-    ap.add_argument("--scheme", default=DEFAULT_SCHEME, choices=sorted(SCHEMES))
+    ap.add_argument("--scheme", default=VALIDATION_SCHEME, choices=sorted(SCHEMES))
     ap.add_argument("--t-end", type=float, default=mm.STEADY_DEFAULTS["t_end"])
     ap.add_argument("--window", type=float, default=mm.STEADY_DEFAULTS["window"])
     ap.add_argument("--threads", type=int, default=0)

@@ -3,7 +3,9 @@ coefficient, the sound speed, the time step, the integrator) and of the geometry
 leave open (the radius of the round crest corner) (issue 7 diagnosis; docs/validation.md,
 "Numerical parameters of the validation scheme" and "The radius of the crest corner").
 
-Each variant is the validation scheme with some ``physics`` or ``geometry`` keys changed, run as
+Each variant is the validation scheme (``VALIDATION_SCHEME``; with the log-law wall function since
+the thirty-eighth session, so ``wall_function=none`` is the free-slip scheme of the earlier
+tables) with some ``physics`` or ``geometry`` keys changed, run as
 ``sphillway.validation.meireles_matos.run_spillway`` (6 s, averaged over the last 2 s) and
 read three ways: the analysis (critical depth, inception point on the colour depth and on
 ``d_eq``, A on the colour depth), the particles' energy flux along the chute

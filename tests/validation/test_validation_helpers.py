@@ -117,6 +117,11 @@ def test_meireles_matos_data_and_case(tmp_path):
             pytest.approx(r["d_i_exp_m"], rel=0.02)
     case = mm.spillway_case(0.05, 0.01, path=tmp_path / "s.h5")
     assert case.geometry["inflow_control"] == "level" and case.geometry["apron_length"] == 0.1
+    # the spillway runs the weir's validation scheme: the log-law wall function on the
+    # repulsive walls (thirty-eighth session), δ-SPH Fourtakas, no XSPH
+    assert case.physics == hs.weir_case(0.0607, 0.02).physics
+    assert (case.physics["wall_function"], case.physics["density_filter"],
+            case.physics["xsph"]) == ("log_law", "delta_fourtakas", 0.0)
     sim = sphillway.Simulation(case)
     assert sim.layout.hydraulic["kind"] == "stepped_spillway"
 

@@ -18,8 +18,8 @@ from ..analysis.report import jsonable
 from ..case import Case
 from ..simulation import Simulation, SimulationError
 
-__all__ = ["SCHEMES", "DEFAULT_SCHEME", "scheme_options", "read_data", "run_case",
-           "frame_window", "write_json", "write_csv", "jsonable"]
+__all__ = ["SCHEMES", "DEFAULT_SCHEME", "VALIDATION_SCHEME", "scheme_options", "read_data",
+           "run_case", "frame_window", "write_json", "write_csv", "jsonable"]
 
 #: Named numerical schemes: ``particles`` and ``physics`` options laid over the defaults
 #: (SPEC §1).  ``study`` is the 2013 study's final choice (kernel correction + Riemann
@@ -83,12 +83,21 @@ SCHEMES: dict[str, dict] = {
 }
 SCHEMES["study"] = SCHEMES["kernel_correction+riemann"]
 
-#: the scheme the validation runs and the sweeps use unless told otherwise (chosen in
-#: docs/validation.md): Fourtakas δ-SPH without XSPH, the defaults otherwise (cubic spline,
-#: laminar + SPS, repulsive walls, Verlet, Cartesian lattice).  XSPH off since the seventh
-#: session: the validation numbers are the same within their noise, and with XSPH a third of
-#: the thesis sweep tasks at dx = 0.01 m stop at the blow-up guard (docs/study.md)
+#: the base scheme (chosen in docs/validation.md), and the sweeps' scheme unless told
+#: otherwise (the design study of docs/study.md was run with it): Fourtakas δ-SPH without
+#: XSPH, the defaults otherwise (cubic spline, laminar + SPS, repulsive walls, Verlet,
+#: Cartesian lattice).  XSPH off since the seventh session: the validation numbers are the
+#: same within their noise, and with XSPH a third of the thesis sweep tasks at dx = 0.01 m
+#: stop at the blow-up guard (docs/study.md)
 DEFAULT_SCHEME = "delta_fourtakas_no_xsph"
+
+#: the scheme of the validation runs, weir and spillway, unless told otherwise: the base scheme
+#: with the log-law wall function on the repulsive walls, so that the crests have a boundary
+#: layer (the weir since the fifteenth session, the spillway since the thirty-eighth: it
+#: raises the spillway's critical depth by 0.6-1.1 points at every discharge and spacing and
+#: leaves the chute as it was; docs/validation.md, "The wall function on the spillway's
+#: crest")
+VALIDATION_SCHEME = DEFAULT_SCHEME + "+wall_function"
 
 
 def scheme_options(scheme) -> dict:

@@ -52,7 +52,7 @@ from .. import hydraulics as hy
 from ..analysis import (Sampler, critical_section, crest_free_surface, read_output,
                         upstream_head, wall_pressure)
 from ..case import Case
-from .common import frame_window, read_data, run_steady, scheme_options
+from .common import VALIDATION_SCHEME, frame_window, read_data, run_steady, scheme_options
 
 __all__ = ["WEIR_HEIGHT", "CREST_LENGTH", "measured", "experimental_discharge",
            "boundary_layer_error", "approach_level", "default_reach", "upstream_section",
@@ -62,10 +62,10 @@ __all__ = ["WEIR_HEIGHT", "CREST_LENGTH", "measured", "experimental_discharge",
            "STEADY_DEFAULTS", "WEIR_SCHEME"]
 
 #: the scheme of the weir runs unless told otherwise: the validation scheme
-#: (:data:`~sphillway.validation.common.DEFAULT_SCHEME`) with the log-law wall function on the
-#: repulsive walls, so that the crest has a boundary layer (fifteenth session,
-#: docs/validation.md "The crest's boundary layer")
-WEIR_SCHEME = "delta_fourtakas_no_xsph+wall_function"
+#: (:data:`~sphillway.validation.common.VALIDATION_SCHEME`, the log-law wall function on the
+#: repulsive walls so that the crest has a boundary layer; fifteenth session,
+#: docs/validation.md "The crest's boundary layer"); the name the weir's code and docs use
+WEIR_SCHEME = VALIDATION_SCHEME
 
 WEIR_HEIGHT = 0.401  # m
 CREST_LENGTH = 0.5  # m

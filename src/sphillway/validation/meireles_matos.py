@@ -34,7 +34,7 @@ from ..analysis import (Sampler, critical_section, read_output, step_edge_analys
                         upstream_head)
 from ..case import Case
 from ..open_boundaries import head_from_discharge
-from .common import DEFAULT_SCHEME, frame_window, read_data, run_steady, scheme_options
+from .common import VALIDATION_SCHEME, frame_window, read_data, run_steady, scheme_options
 
 __all__ = ["SPILLWAY_HEIGHT", "H_S", "L_S", "THETA", "measured", "spillway_case",
            "analyse_spillway", "run_spillway", "STEADY_DEFAULTS"]
@@ -57,7 +57,7 @@ def measured():
     return read_data("meireles_matos_2009.csv")
 
 
-def spillway_case(q, dx, scheme=DEFAULT_SCHEME, *, control=None, t_end=None,
+def spillway_case(q, dx, scheme=VALIDATION_SCHEME, *, control=None, t_end=None,
                   output_interval=None, reach_length=None, apron_length=None, level=None,
                   coef_c=10.0, threads=0, path="spillway.h5", physics=None,
                   kind="meireles_matos_2009", crest_height=SPILLWAY_HEIGHT,
@@ -186,7 +186,7 @@ def analyse_spillway(path, t_from, t_to=math.inf, q_ref=None, *, tolerance=None,
     return res
 
 
-def run_spillway(q, dx, out_dir, scheme=DEFAULT_SCHEME, *, window=None, log=None, name=None,
+def run_spillway(q, dx, out_dir, scheme=VALIDATION_SCHEME, *, window=None, log=None, name=None,
                  q_ref=None, **case_kw) -> dict:
     """Build (:func:`spillway_case`), run and analyse one steady spillway case for ``q``;
     writes ``out_dir/<name>.h5`` and ``.json``.  ``q_ref``, the discharge of the reference

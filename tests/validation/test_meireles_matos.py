@@ -12,32 +12,33 @@ in ``benchmarks/validation/meireles_matos.py`` and docs/validation.md), and dx =
 h_c/h_s = 1.74 (830 s on one thread of the tenth session's Intel Xeon machine, 600 s on two;
 the whole module 13 minutes, the weir module 6.6, both beside a low-priority sweep).
 
-Measured with the validation scheme (XSPH off, dx = 0.01 m): critical depth at 1.27 over
-2 s windows -4.2 % (2 threads), -5.4 % (one thread), -5.1 % (2 threads, another build;
-docs/validation.md); the 1.27 band is missed or met by less than a point (not met: the
-test guards 6.5 % and pins the cause as a strict expected failure), and one run's successive
-2 s windows spread over -4.1 ... -4.6 %.  Over 4 s (nineteenth session, 4-8 s of 8 s):
--4.2 % (2 threads) and -4.3 % (one, both outside the test suite), but -5.2 % in CI on the
-same machine (2 threads, the loops compiled in the test process): a longer window does not remove the scatter between
-realisations, so the test keeps the benchmark's 6 s and 2 s.  Critical flow (Froude number 1)
-lies at 0.40 of the crest at 1.27, upstream of the ½ ... ⅔ band, so the band's nearest
-section is its upstream end, where the surface falls by 1.2 % of h_c per 2.5 cm.  Near
+The scheme is the validation scheme (``VALIDATION_SCHEME``: δ-SPH Fourtakas, no XSPH, the
+log-law wall function on the repulsive walls; the weir's since the fifteenth session, the
+spillway's since the thirty-eighth).  Critical depth at 1.27, dx = 0.01 m, over 2 s windows:
+-3.5 ... -4.2 % over four one-thread realisations (mean -3.84 %), -2.8, -3.2 and -3.7 % on
+two threads; free-slip walls read -4.2 ... -5.4 % over builds, thread counts and machines,
+and the 5 % band could not be asserted (docs/validation.md, "The wall function on the
+spillway's crest").  The crest's friction deepens the supercritical crest flow towards
+critical.  Critical flow (Froude number 1) still lies at 0.39-0.40 of the crest at 1.27,
+upstream of the ½ ... ⅔ band, so the band's nearest section is its upstream end, where
+the surface falls by about 1 % of h_c per 2.5 cm (a strict expected failure pins it).  Near
 critical flow the specific energy hardly depends on the depth (5 % below h_c costs 0.27 %
 of it), so this depth is ill-conditioned: a fraction of a per cent in head or in the
 pressure's departure from hydrostatic moves it by points (docs/validation.md,
 "Nineteenth session").  Where the flow turns critical is set by the round nose, whose
 radius the sources do not give (0.05 m assumed, ``ROUND_CORNER_RADIUS``): Froude 1 lies
 about 0.15 m downstream of the nose's end, and with r = 0.1 m the band reads -1.6 % (1.27)
-and +0.7 % (1.74), with r = 0.02 m -5.1 and -4.4 % (docs/validation.md, "The radius of the
-crest corner"); the tests keep the assumed radius.
+and +0.7 % (1.74), with r = 0.02 m -5.1 and -4.4 % (free-slip; docs/validation.md, "The
+radius of the crest corner"); the tests keep the assumed radius.
 
-L_i -70 % and -74 % (one thread): at dx = 0.01 m the clear-water depth on the chute is 3-4
-particles, the velocity profiles are smoothed over the whole depth and the boundary layer
-reaches the surface at the second step edge.  That band is a strict expected failure beside
-looser guards that pass.  At h_c/h_s = 1.74 the chute's excess head loss over the measured
-one falls as 41-49 dx over dx = 0.01 ... 0.003 m, and L_i read on d_eq is -0.6 % at
-dx = 0.003 m (docs/validation.md, "Spillway at dx = 0.003 m"): the short inception point of
-these spacings is their resolution, not a missing model.
+L_i -67 % (1.27) and -73 % (1.74) on two threads (free-slip -70 and -74 %): at dx = 0.01 m
+the clear-water depth on the chute is 3-4 particles, the velocity profiles are smoothed over
+the whole depth and the boundary layer reaches the surface at the second step edge.  That
+band is a strict expected failure beside looser guards that pass.  At h_c/h_s = 1.74 the
+chute's excess head loss over the measured one falls as 41-49 dx over dx = 0.01 ... 0.003 m,
+and L_i read on d_eq is -0.6 % at dx = 0.003 m (free-slip; docs/validation.md, "Spillway at
+dx = 0.003 m"): the short inception point of these spacings is their resolution, not a
+missing model.
 """
 
 import math
@@ -85,32 +86,21 @@ def test_inception_point_of_sub_windows(runs_01):
     assert all(math.isfinite(v) for v in r["L_i_error_windows"])
 
 
-def test_spillway_dx_01_hc_hs_174_critical_depth_within_5_percent(runs_01):
-    """dx = 0.01 m, h_c/h_s = 1.74: the depth at the critical section (between ½ and ⅔ of the
-    crest, Froude number closest to 1) within 5 % of (q²/g)^(1/3) (issue 7; measured -2.2 ...
-    -3.1 %)."""
-    r = runs_01[1.74]
+@pytest.mark.parametrize("hc_hs", HC_HS)
+def test_spillway_dx_01_critical_depth_within_5_percent(runs_01, hc_hs):
+    """dx = 0.01 m: the depth at the critical section (between ½ and ⅔ of the crest, Froude
+    number closest to 1) within 5 % of (q²/g)^(1/3) (issue 7).  Measured with the validation
+    scheme: 1.27 -2.8 ... -3.7 % on two threads (-3.5 ... -4.2 % on one), 1.74 -1.9 ... -2.0 %;
+    free-slip walls read -4.2 ... -5.4 % at 1.27, too close to the band to assert it."""
+    r = runs_01[hc_hs]
     assert abs(r["depth_error"]) < 0.05, f"{100 * r['depth_error']:+.1f} %"
-
-
-def test_spillway_dx_01_hc_hs_127_critical_depth_within_6_5_percent(runs_01):
-    """dx = 0.01 m, h_c/h_s = 1.27: the critical depth within 6.5 % of (q²/g)^(1/3).
-
-    Issue 7 asks for 5 %, and that point is **not met**: the readings straddle the band edge
-    (-4.2 ... -5.4 % over builds, thread counts and machines; CI at 07a724a -5.0 %), so a 5 %
-    assertion passes or fails by the rounding of one build.  This is the regression guard
-    that can fail; the physics behind the shortfall is pinned by the strict expected failure
-    below (docs/validation.md, "Twentieth session")."""
-    r = runs_01[1.27]
-    assert abs(r["depth_error"]) < 0.065, f"{100 * r['depth_error']:+.1f} %"
 
 
 @pytest.mark.xfail(strict=True, raises=AssertionError,
                    reason="h_c/h_s = 1.27 at dx = 0.01 m: the flow turns critical at "
-                   "0.35-0.40 of the crest, upstream of the 1/2 ... 2/3 band (Froude 1.06-1.08 "
-                   "at its upstream end with the validation scheme, 1.08-1.12 with other walls "
-                   "or dx = 0.005 m; twentieth session), so the band reads a supercritical "
-                   "depth 4-7 % below h_c; with the assumed corner radius 0.05 m, Froude 1 "
+                   "0.39-0.40 of the crest with the wall function (0.35-0.40 free-slip), "
+                   "upstream of the 1/2 ... 2/3 band, so the band reads a supercritical "
+                   "depth 3-5 % below h_c; with the assumed corner radius 0.05 m, Froude 1 "
                    "lies about 0.15 m past the nose (0.1 m: in the band; thirty-fifth session)")
 def test_spillway_dx_01_hc_hs_127_critical_flow_within_the_band(runs_01):
     """dx = 0.01 m, h_c/h_s = 1.27: critical flow (Froude number V/sqrt(g d) = 1) lies
@@ -121,7 +111,7 @@ def test_spillway_dx_01_hc_hs_127_critical_flow_within_the_band(runs_01):
     assert min(fr) <= 1.0, f"Froude numbers {[round(f, 3) for f in fr]} in the band"
 
 
-@pytest.mark.xfail(strict=True, reason="L_i -70 % (1.27) and -74 % (1.74) at dx = 0.01 m: "
+@pytest.mark.xfail(strict=True, reason="L_i -67 % (1.27) and -73 % (1.74) at dx = 0.01 m: "
                    "3-4 particles across the flow, the boundary layer meets the surface at the "
                    "second step edge")
 @pytest.mark.parametrize("hc_hs", HC_HS)
@@ -146,10 +136,11 @@ def test_spillway_dx_005_hc_hs_174_critical_depth_within_4_percent(run_005):
     assert abs(r["depth_error"]) < 0.04, f"{100 * r['depth_error']:+.1f} %"
 
 
-@pytest.mark.xfail(strict=True, reason="dx = 0.005 m, h_c/h_s = 1.74: L_i -10.5 % and d_i "
-                   "+19 % (one thread, tenth session; a rerun -25 % and +23 %): the chute "
-                   "loses 1.65 times the measured head, so the flow is deeper and the boundary "
-                   "layer reaches the surface early; a resolution error (the excess loss "
+@pytest.mark.xfail(strict=True, reason="dx = 0.005 m, h_c/h_s = 1.74: L_i -20 % and d_i "
+                   "+22 % with the wall function (thirty-seventh session; free-slip -10.5 ... "
+                   "-25 % and +19 ... +23 %): the chute loses 1.65 times the measured head "
+                   "(free-slip), so the flow is deeper and the boundary layer reaches the "
+                   "surface early; a resolution error (the excess loss "
                    "falls as 41-49 dx and is gone from the energy flux at dx = 0.003 m, "
                    "thirty-second session)")
 def test_spillway_dx_005_hc_hs_174_inception_point(run_005):

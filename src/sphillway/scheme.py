@@ -159,8 +159,11 @@ def make_interaction(kernel: str, viscosity: str, density_term: str = "none",
         loop sums the gradient only and takes the density rate from its trace once per
         particle (without the Riemann solver, whose continuity uses the star velocity).
 
-    Compiled with ``fastmath``: results are still identical run to run at a fixed thread
-    count (each particle sums its own neighbours in a fixed order).  This gather loop is the
+    Compiled with ``fastmath``: results are identical run to run at a fixed thread count
+    among runs that load the loop from Numba's cache (each particle sums its own neighbours
+    in a fixed order), but a loop compiled in the running process can differ from the
+    cached one in the last bit, which chaotic flows grow into another realisation
+    (docs/output.md, "Resume").  This gather loop is the
     reference; the solver uses :func:`make_pair_interaction` unless ``run.neighbour_loop =
     "gather"``.
     """

@@ -136,8 +136,8 @@ def test_spillway_dx_005_hc_hs_174_critical_depth_within_4_percent(run_005):
     assert abs(r["depth_error"]) < 0.04, f"{100 * r['depth_error']:+.1f} %"
 
 
-@pytest.mark.xfail(strict=True, reason="dx = 0.005 m, h_c/h_s = 1.74: L_i -20 % and d_i "
-                   "+22 % with the wall function (thirty-seventh session; free-slip -10.5 ... "
+@pytest.mark.xfail(strict=True, reason="dx = 0.005 m, h_c/h_s = 1.74: L_i -20 ... -25 % and d_i "
+                   "+22 % with the wall function (two runs; free-slip -10.5 ... "
                    "-25 % and +19 ... +23 %): the chute loses 1.65 times the measured head "
                    "(free-slip), so the flow is deeper and the boundary layer reaches the "
                    "surface early; a resolution error (the excess loss "

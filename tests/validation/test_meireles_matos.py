@@ -37,8 +37,9 @@ the whole depth and the boundary layer reaches the surface at the second step ed
 band is a strict expected failure beside looser guards that pass.  At h_c/h_s = 1.74 the
 chute's excess head loss over the measured one falls as 41-49 dx over dx = 0.01 ... 0.003 m,
 and L_i read on d_eq is -0.6 % at dx = 0.003 m (free-slip; docs/validation.md, "Spillway at
-dx = 0.003 m"): the short inception point of these spacings is their resolution, not a
-missing model.
+dx = 0.003 m") and +5.7 % with the wall function (forty-first session, "The wall function
+adopted for the spillway"): the short inception point of these spacings is their
+resolution, not a missing model.
 """
 
 import math

@@ -39,6 +39,10 @@ VARIANTS = {
     "channel-inflow": {"case": {"kind": "channel"},
                        "geometry": {"length": 0.3, "depth": 0.05, "q": 0.01},
                        "physics": {"density_filter": "delta_fourtakas"}},
+    # the repulsive force's level read from the particles before every step
+    "weir-tank-reservoir-level": {"case": {"kind": "hager_schwalt_1994"}, "geometry": {},
+                                  "particles": {"dx": 0.04},
+                                  "physics": {"still_water_level": "reservoir"}},
 }
 
 

@@ -14,6 +14,10 @@ over a band around each measured head, printed, in the JSON and on the figure.
 
     PYTHONPATH=src python3 benchmarks/validation/draining_tank.py --dx 0.01
     PYTHONPATH=src python3 benchmarks/validation/draining_tank.py --dx 0.02 --t-end 4 --tag quick
+    PYTHONPATH=src python3 benchmarks/validation/draining_tank.py --dx 0.01 --still-water-level reservoir
+
+``--still-water-level reservoir`` lets the repulsive wall force's depth factor follow the
+falling water (``physics.still_water_level``); by default it keeps the initial fill's.
 
 Writes ``draining_tank_dx<DX>[_TAG].csv`` (one row per window), ``.json`` and ``.png`` to
 ``--out`` (default ``benchmarks/results/validation``); the run file goes to ``runs/`` and is
@@ -119,6 +123,10 @@ def main(argv=None) -> int:
                     help="sound speed c0 = coef_c sqrt(g h0), h0 the tank's initial depth "
                          "(weir_tank_case's default 15); the repulsive walls' force grows as "
                          "c0², so this also sets how far the water stands off the crest")
+    ap.add_argument("--still-water-level", default="initial", choices=("initial", "reservoir"),
+                    help="physics.still_water_level: the repulsive force's ε(z) scaled by the "
+                         "initial fill (as the study's set-up) or by the tank's level as it "
+                         "falls (reservoir)")
     ap.add_argument("--threads", type=int, default=0)
     ap.add_argument("--tag", default="")
     ap.add_argument("--keep", action="store_true", help="keep the HDF5 run file")
@@ -139,7 +147,8 @@ def main(argv=None) -> int:
         run = res["run"]
     else:
         case = hs.weir_tank_case(args.dx, args.scheme, t_end=args.t_end, threads=args.threads,
-                                 path=h5, coef_c=args.coef_c)
+                                 path=h5, coef_c=args.coef_c,
+                                 physics={"still_water_level": args.still_water_level})
         run = run_case(case, h5, log=lambda msg: print(msg, file=sys.stderr, flush=True))
         if run["error"]:
             print(f"run stopped: {run['error']}", file=sys.stderr)

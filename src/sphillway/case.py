@@ -188,6 +188,13 @@ SCHEMA: dict[str, dict[str, Key]] = {
                                 "Rogers & Dalrymple force on the wall row, which stops fluid "
                                 "driven through the wall at an impact and leaves fluid moving "
                                 "along the wall alone"),
+        "still_water_level": Key("initial", str, choices=("initial", "reservoir"),
+                                 doc="reference level z_swl (and depth h0 below it) of the "
+                                     "repulsive wall force's depth factor ε(z): the set-up's "
+                                     "level at rest (initial), or the reservoir's level now, "
+                                     "read before every step at the geometry's upstream section "
+                                     "(reservoir: a draining tank's force follows its water; "
+                                     "weir and spillway kinds, repulsive walls)"),
         "wall_spacing": Key(0.0, float, lo=0.0,
                             doc="repulsive wall particle spacing Δb (m); 0 = dx"),
         "convex_corners": Key("sharp", str, choices=("sharp", "mitre"),
@@ -261,6 +268,11 @@ class Case:
             raise CaseError(
                 f"physics.wall_function = {ph['wall_function']!r} needs physics.boundary = "
                 f"'repulsive', got {ph['boundary']!r}")
+        if ph["still_water_level"] != "initial" and ph["boundary"] != "repulsive":
+            raise CaseError(
+                f"physics.still_water_level = {ph['still_water_level']!r} needs "
+                f"physics.boundary = 'repulsive' (the level scales the repulsive force), got "
+                f"{ph['boundary']!r}")
         if ph["impact_guard"] and ph["boundary"] == "repulsive":
             raise CaseError("physics.impact_guard = true needs physics.boundary = 'dynamic' "
                             "or 'mdbc' (repulsive walls have the approach term already)")

@@ -62,8 +62,9 @@ def _digest(*arrays) -> str:
 
 
 def _layout_digest(sim) -> str:
-    """Digest of what a resumed run rebuilds from the case: walls, leak markers, constants."""
-    k = sim.constants
+    """Digest of what a resumed run rebuilds from the case: walls, leak markers, constants
+    (as set up: a followed still-water level is read again from the particles)."""
+    k = sim.setup_constants
     consts = np.array([float(getattr(k, f.name)) for f in dataclasses.fields(k)])
     w, m = sim.walls, sim.markers
     return _digest(consts, w.x, w.z, w.nx, w.nz, w.spacing, m.x, m.z)

@@ -102,7 +102,7 @@ class OutputWriter:
         from .constants import SPS_CI
 
         f = self._file
-        k = sim.constants
+        k = sim.setup_constants  # a followed still-water level goes with each frame
         f.attrs["sphillway_version"] = __version__
         f.attrs["case"] = sim.case.to_toml()
         for fld in dataclasses.fields(k):

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 import time as _time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numba
 import numpy as np
@@ -27,7 +27,7 @@ from .boundaries import (WALL_FUNCTION_MIN_DISTANCE, WALL_FUNCTION_MIN_SUPPORT, 
                          count_leaks, drop_wallward_shift, full_wall_support,
                          make_mdbc_density, make_wall_function, mdbc_ghost_nodes,
                          repulsive_wall_acceleration)
-from .case import Case
+from .case import Case, CaseError
 from .constants import RHO0, SPS_CI, TAIT_GAMMA
 from .corrections import (FILTER_PASSES, LOOP_DENSITY_TERMS, gradient_correction_factors,
                           apply_particle_shift, kernel_correction_factors,
@@ -104,6 +104,9 @@ class Simulation:
             mass=RHO0 * lay.particle_volume, gravity=g, xsph=ph["xsph"], cfl=ph["cfl"],
             nu0=ph["nu"], alpha=ph["alpha"], z_swl=lay.still_water_level, h0=lay.depth,
             delta=ph["delta"], sps_cs=ph["sps_cs"])
+        #: the constants as resolved from the case; ``constants`` itself changes during a run
+        #: where ``physics.still_water_level = "reservoir"`` (``z_swl``, ``h0``)
+        self.setup_constants = self.constants
         self._threads = case.run["threads"]
         if self._threads:
             numba.set_num_threads(min(self._threads, numba.config.NUMBA_NUM_THREADS))
@@ -163,6 +166,19 @@ class Simulation:
         self.open_boundaries = (OpenBoundaries(self, lay.open_boundaries)
                                 if lay.open_boundaries is not None else None)
         self._n_fluid_initial = int(np.count_nonzero(pa.kind == FLUID))
+        # physics.still_water_level = "reservoir": the repulsive force's ε(z) follows the
+        # reservoir's level, read at the upstream section before every step (a draining tank
+        # would otherwise keep the wall force of its initial fill, docs/validation.md)
+        self._level_section = None
+        if ph["still_water_level"] == "reservoir":
+            hyd = lay.hydraulic or {}
+            if "upstream_x" not in hyd:
+                raise CaseError(
+                    f"physics.still_water_level = 'reservoir' needs a weir or spillway kind "
+                    f"(a geometry with an upstream section), got case.kind = "
+                    f"{case.case['kind']!r}")
+            self._level_section = (float(hyd["upstream_x"]),
+                                   lay.still_water_level - lay.depth)
         for name in ("txx", "txz", "tzz"):
             pa.add_field(name)
         # lagged kernel-correction factors (1/S or L = M⁻¹, see sphillway.scheme); identity
@@ -371,12 +387,37 @@ class Simulation:
         return dt
 
     # -- stepping ---------------------------------------------------------------------------------
+    def reservoir_level(self) -> float:
+        """Free-surface elevation (m) at the geometry's upstream section: the highest fluid
+        particle within ``h`` of it plus ``dx/2`` (a particle's share of the column); at rest
+        the top of the filled lattice, the set-up's level rounded to whole rows of ``dx``."""
+        if self._level_section is None:
+            raise ValueError("reservoir_level needs physics.still_water_level = 'reservoir'")
+        pa, k = self.particles, self.constants
+        x_s = self._level_section[0]
+        band = (pa.kind == FLUID) & (np.abs(pa.x - x_s) <= k.h)
+        if not band.any():
+            raise SimulationError(
+                f"t = {self.time:.6g} s, step {self.step_count}: no fluid within h = "
+                f"{k.h:.4g} m of the upstream section x = {x_s:.4g} m, where "
+                "physics.still_water_level = 'reservoir' reads the level; the reservoir "
+                "has emptied")
+        return float(pa.z[band].max()) + 0.5 * k.dx
+
+    def _follow_reservoir_level(self):
+        """Set ``z_swl`` to the reservoir's level and ``h0`` to the depth below it."""
+        level = self.reservoir_level()
+        self.constants = replace(self.constants, z_swl=level,
+                                 h0=max(level - self._level_section[1], self.constants.dx))
+
     def step(self) -> float:
         """Advance one time step; returns it (s)."""
         t0 = _time.perf_counter()
         if self.step_count % self.case.run["resort_interval"] == 0:
             pa = self.particles
             pa.permute(build_cell_list(pa.x, pa.z, cell_size(self.constants.h)).order)
+        if self._level_section is not None:
+            self._follow_reservoir_level()
         dt = self.integrator.step(self)
         self.apply_shifting(dt)
         if self.open_boundaries is not None:
@@ -598,7 +639,9 @@ class Simulation:
                         leaks = self.leak_count()
                         balance = self.mass_balance()
                         if writer:
-                            writer.write_frame(self, leaks=leaks, **balance)
+                            level = ({"still_water_level": self.constants.z_swl}
+                                     if self._level_section is not None else {})
+                            writer.write_frame(self, leaks=leaks, **balance, **level)
                         if log:
                             flow = (f"  in {balance['count_in']} out {balance['count_out']}"
                                     if self.open_boundaries is not None else "")

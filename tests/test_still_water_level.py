@@ -2,15 +2,18 @@
 follows the reservoir's level, read before every step at the geometry's upstream section.
 
 References: brute force (the highest fluid particle within h of the section, found by a
-plain Python loop, plus dx/2), and the repulsive force kernel called with that level
-directly; the level of a tank draining over the weir must fall."""
+plain Python loop, plus dx/2), and the forces evaluated with that level set by hand; the
+level of a tank draining over the weir must fall."""
 
 import math
+from dataclasses import replace
 
+import h5py
 import numpy as np
 import pytest
 
 from sphillway import Case, CaseError, Simulation
+from sphillway.analysis import read_output
 from sphillway.particles import FLUID
 from sphillway.validation import hager_schwalt as hs
 
@@ -75,8 +78,6 @@ def test_the_repulsive_force_uses_the_followed_level():
     followed = (sim.forces["ax"].copy(), sim.forces["az"].copy())
     # the same state with the initial level: the wall force differs on the crest
     level, h0 = sim.constants.z_swl, sim.constants.h0
-    from dataclasses import replace
-
     sim.constants = replace(sim.constants, z_swl=0.776, h0=0.776)
     evaluate()
     initial = (sim.forces["ax"].copy(), sim.forces["az"].copy())
@@ -89,14 +90,10 @@ def test_the_repulsive_force_uses_the_followed_level():
 
 
 def test_frames_record_the_followed_level(tmp_path):
-    from sphillway.analysis import read_output
-
     h5 = tmp_path / "tank.h5"
     sim = Simulation(hs.weir_tank_case(DX, t_end=0.2, output_interval=0.1, threads=1, path=h5,
                                        physics={"still_water_level": "reservoir"}))
     sim.run(output=h5, progress=False)
-    import h5py
-
     with h5py.File(h5, "r") as f:
         levels = [f["frames"][k].attrs["still_water_level"] for k in sorted(f["frames"])]
     assert len(levels) == 3 and levels[0] == pytest.approx(0.776)

@@ -80,10 +80,14 @@ def figure(res, steady, path):
     ax.set_xlabel("upstream head $H_o$ (m)")
     ax.set_ylabel("discharge error at the simulated head (%)")
     vol = res["analysis"].get("volume_error", {}).get("all", {})
-    by_volume = (f"; by volume over the measured heads {100 * vol['error']:+.1f} %"
+    by_volume = (f"\nby volume over the measured heads {100 * vol['error']:+.1f} %"
                  if vol.get("frames") else "")
-    ax.set_title("Hager & Schwalt weir: draining tank (the study's set-up)" + by_volume,
-                 fontsize=9)
+    ph = res.get("physics", {})
+    level = ("; the wall force's ε(z) follows the tank's level"
+             if ph.get("still_water_level") == "reservoir" else "")
+    coef_c = f", coef_c = {ph['coef_c']:g}" if "coef_c" in ph else ""
+    ax.set_title("Hager & Schwalt weir: draining tank (the study's set-up" + coef_c + ")"
+                 + by_volume + level, fontsize=9)
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
     fig.tight_layout()

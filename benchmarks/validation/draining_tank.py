@@ -129,7 +129,7 @@ def main(argv=None) -> int:
                          "c0², so this also sets how far the water stands off the crest")
     ap.add_argument("--still-water-level", default="initial", choices=("initial", "reservoir"),
                     help="physics.still_water_level: the repulsive force's ε(z) scaled by the "
-                         "initial fill (as the study's set-up) or by the tank's level as it "
+                         "initial fill (the default) or by the tank's level as it "
                          "falls (reservoir)")
     ap.add_argument("--threads", type=int, default=0)
     ap.add_argument("--tag", default="")

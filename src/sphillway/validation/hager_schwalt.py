@@ -202,8 +202,8 @@ def weir_tank_case(dx, scheme=WEIR_SCHEME, *, t_end=10.0, output_interval=0.05,
     """The study's set-up: the 4.82 m tank filled at rest to 0.375 m above the crest,
     draining over the weir (SPEC §2).  Heads sweep downwards as it drains; analyse windows
     with :func:`analyse_weir` (quasi-steady at best), or by volume with
-    :func:`analyse_draining_tank`.  The repulsive force keeps the initial fill's level, as
-    the study's set-up; ``physics={"still_water_level": "reservoir"}`` makes it follow the
+    :func:`analyse_draining_tank`.  The repulsive force keeps the initial fill's level
+    (the default); ``physics={"still_water_level": "reservoir"}`` makes it follow the
     falling water (at dx = 0.01 m: -11.9 % by volume against -19.2 %, docs/validation.md)."""
     opts = scheme_options(scheme)
     return Case.from_dict({

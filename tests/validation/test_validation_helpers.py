@@ -140,3 +140,20 @@ def test_spillway_case_geometry_overrides(tmp_path):
         assert on_crest[:, 0].min() == pytest.approx(r, abs=1e-12)
     with pytest.raises(sphillway.CaseError, match="corner_radius"):
         build_layout(mm.spillway_case(0.05, 0.01, geometry={"corner_radius": 0.6}))
+
+
+def test_write_csv_keeps_every_column_of_ragged_rows(tmp_path):
+    """A sweep whose first run stopped early has a shorter row than the runs after it: the
+    CSV gets the union of the columns in first-seen order, the missing cells and non-finite
+    numbers empty, floats with six significant digits."""
+    import csv
+
+    from sphillway.validation.common import write_csv
+    rows = [{"variant": "a", "failed": True, "steps": 10},
+            {"variant": "b", "failed": False, "steps": 20, "q": 0.0836123456, "L_i": math.nan}]
+    path = write_csv(tmp_path / "t.csv", rows)
+    with open(path, newline="") as fh:
+        got = list(csv.reader(fh))
+    assert got == [["variant", "failed", "steps", "q", "L_i"],
+                   ["a", "True", "10", "", ""],
+                   ["b", "False", "20", "0.0836123", ""]]

@@ -216,14 +216,20 @@ def write_json(path, data) -> Path:
 
 
 def write_csv(path, rows: list[dict]) -> Path:
-    """``rows`` (dicts with the same keys) as CSV; non-finite floats as empty cells."""
+    """``rows`` (dicts) as CSV, one column per key in the order the keys first appear; a key
+    a row lacks (a run that stopped before it could be read) and non-finite floats are
+    empty cells."""
     path = Path(path)
-    names = list(rows[0]) if rows else []
+    names = list(dict.fromkeys(n for r in rows for n in r))
     with open(path, "w", newline="") as fh:
         wr = csv.writer(fh)
         wr.writerow(names)
         for r in rows:
-            wr.writerow(["" if isinstance(r[n], float) and not math.isfinite(r[n])
-                         else (f"{r[n]:.6g}" if isinstance(r[n], float) else r[n])
-                         for n in names])
+            wr.writerow([_csv_cell(r.get(n, "")) for n in names])
     return path
+
+
+def _csv_cell(value):
+    if isinstance(value, float):
+        return f"{value:.6g}" if math.isfinite(value) else ""
+    return value

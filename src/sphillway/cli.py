@@ -18,6 +18,7 @@ __all__ = ["main"]
 def _cmd_run(args) -> int:
     from .case import load_case
     from .simulation import Simulation
+    from .validation.resolution import resolution_advice
 
     case = load_case(args.case)
     out = args.output or case.output["path"]
@@ -54,6 +55,7 @@ def _cmd_check(args) -> int:
     from .case import load_case
     from .plotting import plot_layout
     from .simulation import Simulation
+    from .validation.resolution import resolution_advice
 
     case = load_case(args.case)
     sim = Simulation(case)
@@ -70,6 +72,8 @@ def _cmd_check(args) -> int:
         n_buffer = int((pa.kind == 2).sum())
         print(f"open boundaries ({n_buffer} buffer particles): "
               f"{sim.open_boundaries.describe()}")
+    for line in resolution_advice(case):  # weir and spillway kinds only
+        print(line)
     png = Path(args.png or Path(args.case).with_suffix(".png"))
     plot_layout(sim, png)
     print(f"wrote {png}")

@@ -4,10 +4,14 @@
 an inflow reach, discharge error at the simulated head.  :mod:`.common`: named numerical
 schemes (:data:`SCHEMES`; the validation runs use :data:`VALIDATION_SCHEME`, the sweeps
 :data:`DEFAULT_SCHEME`), running a case, frame windows, JSON/CSV writers.
+:mod:`.resolution`: the particles a weir or spillway case puts across its crest and its
+inception depth, beside what the validation runs read at that resolution
+(:func:`resolution_advice`, printed by ``sphillway check``).
 """
 
 from .common import DEFAULT_SCHEME, SCHEMES, VALIDATION_SCHEME, run_case, scheme_options
-from . import hager_schwalt
+from . import hager_schwalt, resolution
+from .resolution import expected_flow, resolution_advice
 
 __all__ = ["DEFAULT_SCHEME", "SCHEMES", "VALIDATION_SCHEME", "run_case", "scheme_options",
-           "hager_schwalt"]
+           "hager_schwalt", "resolution", "expected_flow", "resolution_advice"]

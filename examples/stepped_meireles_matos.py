@@ -13,7 +13,7 @@ with ``--quick``) are time-averaged by
 critical section, and at each step edge the clear-water depth, the boundary layer, the
 energy loss, with the inception point against Meireles & Matos's relations
 (``docs/validation.md`` has what to expect: at dx = 0.01 m the inception point comes far
-too early).
+too early; the run starts by printing the resolution advice of ``sphillway check``).
 
     python3 examples/stepped_meireles_matos.py --quick --out spillway_out  # dx h_s/3, 3 s: ~1 min
     python3 examples/stepped_meireles_matos.py --out spillway_out          # dx 0.01 m, 6 s: ~3 min
@@ -33,7 +33,7 @@ import numpy as np
 
 import sphillway
 from sphillway.plotting import draw_particles
-from sphillway.validation import meireles_matos as mm
+from sphillway.validation import meireles_matos as mm, resolution_advice
 
 H_S = mm.H_S  # step height (m)
 
@@ -53,6 +53,8 @@ def main(argv=None) -> int:
     kw = {"t_end": 3.0, "window": 1.0} if args.quick else {}
 
     print(f"Meireles & Matos spillway, q = {args.q:g} m²/s, dx = {dx:.4g} m")
+    # what the validation runs read with as many particles across the flow (sphillway check)
+    print("\n".join(resolution_advice(mm.spillway_case(args.q, dx))))
     res = mm.run_spillway(args.q, dx, out, threads=args.threads, **kw)
     if res["failed"]:
         print(f"run stopped: {res['run']['error']}")

@@ -24,6 +24,10 @@ def _cmd_run(args) -> int:
     out = args.output or case.output["path"]
     sim = Simulation(case)
     log = None if args.quiet else (lambda msg: print(msg, file=sys.stderr))
+    if log is not None:  # a spacing the validation found too coarse, said before the run
+        for line in resolution_advice(case):
+            if line.lstrip().startswith("warning:"):
+                log(line.strip())
     try:
         # progress bar: never with --quiet, otherwise when stderr is a terminal
         sim.run(output=out, overwrite=args.overwrite, progress=False if args.quiet else None,

@@ -156,3 +156,18 @@ def test_an_inception_point_past_the_toe_is_said_so():
     assert "lies past the chute's 2.41 m" in lines[-1]
     assert not any("particles across d_i" in line for line in lines)
     assert any(line.startswith("  note: the runs quoted are steady") for line in lines)
+
+
+def test_run_says_the_warning_before_it_runs(tmp_path, capsys, monkeypatch):
+    """``sphillway run`` logs the advice's warning (not the rest) to stderr before the run;
+    ``-q`` keeps it quiet.  The run itself is replaced by a no-op here."""
+    toml = tmp_path / "spillway.toml"
+    toml.write_text('[case]\nkind = "meireles_matos_2009"\n[geometry]\nupstream = "inflow"\n'
+                    'inflow_q = 0.0804\n[particles]\ndx = 0.01\n[run]\nt_end = 1.0\n')
+    monkeypatch.setattr(sphillway.Simulation, "run", lambda self, **kw: None)
+    assert main(["run", str(toml), "-o", str(tmp_path / "o.h5")]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert err[0].startswith("warning: fewer than 4.5 particles across d_i")
+    assert not any(line.startswith("resolution:") for line in err)
+    assert main(["run", str(toml), "-o", str(tmp_path / "o.h5"), "-q"]) == 0
+    assert "warning" not in capsys.readouterr().err

@@ -146,8 +146,7 @@ def _evidence_line(rows, column, n, what, readings, against):
     match = _matching(rows, column, n)
     if not match:
         if n < min(counts):
-            finest = min(counts)
-            return (f"coarser than every validation run (the coarsest had {finest:.1f} "
+            return (f"coarser than every validation run (the coarsest had {min(counts):.1f} "
                     f"particles across {what}): expect larger errors than any below")
         return (f"finer than every validation run (the finest had {max(counts):.1f} "
                 f"particles across {what})")

@@ -147,7 +147,7 @@ def _evidence_line(rows, column, n, what, readings, against):
     if not match:
         if n < min(counts):
             return (f"coarser than every validation run (the coarsest had {min(counts):.1f} "
-                    f"particles across {what}): expect larger errors than any below")
+                    f"particles across {what}): expect errors larger than theirs")
         return (f"finer than every validation run (the finest had {max(counts):.1f} "
                 f"particles across {what})")
     c = [r[column] for r in match]

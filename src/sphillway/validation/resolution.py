@@ -11,7 +11,7 @@ designer's numbers are read.  :func:`resolution_advice` puts those counts beside
 validation runs that had about as many particles across (``data/resolution_evidence.csv``,
 written by ``tools/make_resolution_evidence.py`` from the benchmark results): with fewer than
 4.5 particles across ``d_i`` (dx = 0.01 and 0.0075 m on Meireles & Matos's spillway) every
-run found the inception point 40-76 % too close to the crest.
+run found the inception point 40-73 % too close to the crest.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ __all__ = ["ExpectedFlow", "expected_flow", "read_evidence", "resolution_advice"
 EVIDENCE_BAND = 1.25
 
 #: below this many particles across d_i ``resolution_advice`` warns: every validation run that
-#: coarse (dx = 0.01 and 0.0075 m) found the inception point 40-76 % short on both depths
+#: coarse (dx = 0.01 and 0.0075 m) found the inception point 40-73 % short on both depths
 FEW_ACROSS_INCEPTION = 4.5
 
 

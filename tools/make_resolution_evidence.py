@@ -21,6 +21,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
 from sphillway import hydraulics as hy  # noqa: E402
+from sphillway.validation.meireles_matos import H_S, THETA  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results" / "validation"
 OUT = ROOT / "src" / "sphillway" / "data" / "resolution_evidence.csv"
@@ -65,10 +66,6 @@ HEADER = """\
 COLUMNS = ["experiment", "dx_m", "hc_over_hs_or_H_o_m", "q_m2s", "n_crest", "n_inception",
            "crest_error_pct", "L_i_error_pct", "L_i_eq_error_pct", "d_i_error_pct",
            "d_i_eq_error_pct", "session", "source"]
-
-THETA = math.atan(0.5)  # Meireles & Matos: 1V:2H
-H_S = 0.05  # m
-
 
 def number(text):
     return float(text) if text not in ("", None) else math.nan

@@ -18,16 +18,15 @@ __all__ = ["main"]
 def _cmd_run(args) -> int:
     from .case import load_case
     from .simulation import Simulation
-    from .validation.resolution import resolution_advice
+    from .validation.resolution import resolution_warnings
 
     case = load_case(args.case)
     out = args.output or case.output["path"]
     sim = Simulation(case)
     log = None if args.quiet else (lambda msg: print(msg, file=sys.stderr))
     if log is not None:  # a spacing the validation found too coarse, said before the run
-        for line in resolution_advice(case):
-            if line.lstrip().startswith("warning:"):
-                log(line.strip())
+        for line in resolution_warnings(case):
+            log(line)
     try:
         # progress bar: never with --quiet, otherwise when stderr is a terminal
         sim.run(output=out, overwrite=args.overwrite, progress=False if args.quiet else None,

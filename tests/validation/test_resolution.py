@@ -62,10 +62,10 @@ def test_expected_flow_of_other_kinds_is_none():
 
 
 def evidence(*counts, column="n_inception"):
-    return [{"experiment": "meireles_matos_2009", "dx_m": 0.01, column: n,
-             "L_i_error_pct": -1.0 - i, "L_i_eq_error_pct": math.nan, "d_i_error_pct": 1.0,
-             "crest_error_pct": -1.0, "n_crest" if column == "n_inception" else "n_inception":
-             math.nan} for i, n in enumerate(counts)]
+    return [{"experiment": "meireles_matos_2009", "dx_m": 0.01, "n_crest": math.nan,
+             "n_inception": math.nan, column: n, "L_i_error_pct": -1.0 - i,
+             "L_i_eq_error_pct": math.nan, "d_i_error_pct": 1.0, "crest_error_pct": -1.0}
+            for i, n in enumerate(counts)]
 
 
 def test_matching_takes_the_band_or_the_neighbours_either_side():

@@ -24,7 +24,7 @@ from importlib import resources
 from .. import hydraulics as hy
 
 __all__ = ["ExpectedFlow", "expected_flow", "read_evidence", "resolution_advice",
-           "EVIDENCE_BAND", "FEW_ACROSS_INCEPTION"]
+           "resolution_warnings", "EVIDENCE_BAND", "FEW_ACROSS_INCEPTION"]
 
 #: a validation run counts as "about as many particles across" when its count lies within
 #: this factor of the case's (either way)
@@ -152,13 +152,14 @@ def _evidence_line(rows, column, n, what, readings, against):
                 f"particles across {what})")
     c = [r[column] for r in match]
     spacings = sorted({r["dx_m"] for r in match}, reverse=True)
-    counts = f"{min(c):.1f}" if f"{min(c):.1f}" == f"{max(c):.1f}" else f"{min(c):.1f}-{max(c):.1f}"
+    count_text = (f"{min(c):.1f}" if f"{min(c):.1f}" == f"{max(c):.1f}"
+                  else f"{min(c):.1f}-{max(c):.1f}")
     spans = [(label, _span(match, col)) for label, col in readings]
     body = ", ".join(f"{label} {span}" for label, span in spans if span != "not read")
     unread = [label for label, span in spans if span == "not read"]
     if unread:  # e.g. no inception point on the colour depth
         body += f" ({', '.join(unread)}: not read)" if body else f"no {', '.join(unread)}"
-    return (f"{len(match)} validation run{'s' if len(match) > 1 else ''} with {counts} "
+    return (f"{len(match)} validation run{'s' if len(match) > 1 else ''} with {count_text} "
             f"particles across {what} (dx = {', '.join(f'{s:g}' for s in spacings)} m) read "
             f"{body} against {against}")
 
@@ -200,12 +201,35 @@ def resolution_advice(case, evidence=None) -> list[str]:
         chute, "n_inception", flow.n_inception, "d_i",
         [("L_i", "L_i_error_pct"), ("L_i on d_eq", "L_i_eq_error_pct"),
          ("d_i", "d_i_error_pct")], "Meireles & Matos (2009)"))
-    coarse = [r for r in chute if r["n_inception"] < FEW_ACROSS_INCEPTION]
-    if flow.n_inception < FEW_ACROSS_INCEPTION and coarse:
-        v = [r[c] for r in coarse for c in ("L_i_error_pct", "L_i_eq_error_pct")
-             if math.isfinite(r[c])]
-        lines.append(f"  warning: fewer than {FEW_ACROSS_INCEPTION:g} particles across d_i; "
-                     f"the {len(coarse)} validation runs that coarse read L_i {min(v):+.0f} "
-                     f"... {max(v):+.0f} % on either depth: the inception point comes far "
-                     f"too close to the crest (docs/validation.md)")
+    warning = _inception_warning(flow, chute)
+    if warning:
+        lines.append("  " + warning)
     return lines
+
+
+def _inception_warning(flow, chute) -> str:
+    """The warning of a chute with fewer than :data:`FEW_ACROSS_INCEPTION` particles across
+    ``d_i`` (quoting the validation runs ``chute`` that coarse), or ``""``."""
+    coarse = [r for r in chute if r["n_inception"] < FEW_ACROSS_INCEPTION]
+    if not (flow.n_inception < FEW_ACROSS_INCEPTION and flow.L_i <= flow.chute_length
+            and coarse):
+        return ""
+    v = [r[c] for r in coarse for c in ("L_i_error_pct", "L_i_eq_error_pct")
+         if math.isfinite(r[c])]
+    return (f"warning: fewer than {FEW_ACROSS_INCEPTION:g} particles across d_i; "
+            f"the {len(coarse)} validation runs that coarse read L_i {min(v):+.0f} "
+            f"... {max(v):+.0f} % on either depth: the inception point comes far "
+            f"too close to the crest (docs/validation.md)")
+
+
+def resolution_warnings(case, evidence=None) -> list[str]:
+    """The warnings of :func:`resolution_advice` alone (without its indent), for
+    ``sphillway run`` to say before a run: empty unless a spillway's spacing puts fewer than
+    :data:`FEW_ACROSS_INCEPTION` particles across its inception depth on the chute."""
+    flow = expected_flow(case)
+    if flow is None or flow.kind != "stepped_spillway":
+        return []
+    rows = read_evidence() if evidence is None else evidence
+    warning = _inception_warning(flow, [r for r in rows
+                                        if r["experiment"] == "meireles_matos_2009"])
+    return [warning] if warning else []

@@ -41,6 +41,7 @@ from pathlib import Path
 import numpy as np
 
 from . import hydraulics as hy
+from .datasets import read_table
 
 __all__ = ["STUDY_FITS", "records_from_folder", "results_from_folder", "fit_power_law",
            "inception_fits", "boundary_layer_fits", "energy_loss_fits", "power_law_n_by_position",
@@ -378,11 +379,7 @@ def literature_comparison(records) -> dict:
 
 def study_cavitation() -> list[dict]:
     """The rows of ``data/thesis_cavitation.csv`` (the study's limit discharges)."""
-    from importlib import resources
-
-    text = resources.files("sphillway").joinpath("data/thesis_cavitation.csv").read_text()
-    rows = csv.DictReader(line for line in text.splitlines() if not line.startswith("#"))
-    return [{k: (v if k == "step_shape" else float(v)) for k, v in r.items()} for r in rows]
+    return read_table("thesis_cavitation.csv", text=("step_shape",))
 
 
 #: reference velocity ``V_o`` of the cavitation index -> the record key of its ``σ_min``

@@ -16,10 +16,9 @@ corner of the thesis crests (round, as in Meireles & Matos), the downstream floo
 
 from __future__ import annotations
 
-import csv
 import dataclasses
-from importlib import resources
 
+from ..datasets import read_table
 from .spillway import SPILLWAY_SCHEMA, stepped_spillway
 from .weir import WEIR_SCHEMA, broad_crested_weir
 
@@ -48,11 +47,7 @@ def preset_schema(schema: dict, **defaults) -> dict:
 
 def thesis_cases() -> list[dict]:
     """The rows of ``data/thesis_cases.csv`` as dicts (numbers converted)."""
-    text = resources.files("sphillway").joinpath("data/thesis_cases.csv").read_text()
-    rows = csv.DictReader(line for line in text.splitlines() if not line.startswith("#"))
-    ints = ("group", "n_steps")
-    return [{k: (v if k in ("id", "step_shape") else int(v) if k in ints else float(v))
-             for k, v in row.items()} for row in rows]
+    return read_table("thesis_cases.csv", text=("id", "step_shape"), ints=("group", "n_steps"))
 
 
 def _thesis_geometry(row) -> dict:

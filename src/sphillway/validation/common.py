@@ -11,15 +11,18 @@ import csv
 import json
 import math
 import time
-from importlib import resources
 from pathlib import Path
 
+import numpy as np
+
+from ..analysis import critical_section, upstream_head
 from ..analysis.report import jsonable
 from ..case import Case
+from ..datasets import read_table
 from ..simulation import Simulation, SimulationError
 
 __all__ = ["SCHEMES", "DEFAULT_SCHEME", "VALIDATION_SCHEME", "scheme_options", "read_data",
-           "run_case", "frame_window", "write_json", "write_csv", "jsonable"]
+           "run_case", "crest_series", "frame_window", "write_json", "write_csv", "jsonable"]
 
 #: Named numerical schemes: ``particles`` and ``physics`` options laid over the defaults
 #: (SPEC §1).  ``study`` is the 2013 study's final choice (kernel correction + Riemann
@@ -113,10 +116,9 @@ def scheme_options(scheme) -> dict:
 
 
 def read_data(name) -> list[dict]:
-    """Rows of ``data/<name>`` (the package's CSV copies of SPEC's data), numbers as floats."""
-    text = resources.files("sphillway").joinpath(f"data/{name}").read_text()
-    rows = csv.DictReader(line for line in text.splitlines() if not line.startswith("#"))
-    return [{k: float(v) for k, v in row.items()} for row in rows]
+    """Rows of ``data/<name>`` (the package's CSV copies of SPEC's data), numbers as floats
+    (:func:`sphillway.datasets.read_table`)."""
+    return read_table(name)
 
 
 def run_case(case: Case, path, log=None, *, checkpoint: bool = False,
@@ -174,6 +176,23 @@ def run_case(case: Case, path, log=None, *, checkpoint: bool = False,
             "n_in": ob.n_in if ob else 0, "n_out": ob.n_out if ob else 0,
             "n_out_inlet": ob.n_out_inlet if ob else 0, "error": error,
             "resumed_from": resumed_from}
+
+
+def crest_series(frames, geometry, sampler, dx, mass=None) -> dict:
+    """Per frame of a draining or unsteady run: ``t`` (s), the crest discharge ``q`` (m²/s,
+    kernel flux through the section at ½ of the crest), the upstream head ``H_o`` (m) and
+    ``stored``, the water upstream of that section (m² per metre of span: fluid particles'
+    ``mass/ρ``; ``mass`` the particle mass per metre, default ``sampler.mass``), whose rate
+    of fall is a second, independent measure of ``q``."""
+    mass = sampler.mass if mass is None else mass
+    x_section = geometry.crest_x_upstream + 0.5 * geometry.crest_length
+    out = {"t": [], "q": [], "H_o": [], "stored": []}
+    for f in frames:
+        out["t"].append(f.time)
+        out["q"].append(critical_section([f], geometry, sampler, dx, n_sections=1)["q"])
+        out["H_o"].append(upstream_head([f], geometry, sampler, dx)["H_o"])
+        out["stored"].append(float(np.sum(mass / f.rho[(f.kind == 0) & (f.x < x_section)])))
+    return out
 
 
 def run_steady(case: Case, path, analyse, meta: dict, window, log=None) -> dict:

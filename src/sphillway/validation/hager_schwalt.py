@@ -52,7 +52,8 @@ from .. import hydraulics as hy
 from ..analysis import (Sampler, critical_section, crest_free_surface, read_output,
                         upstream_head, wall_pressure)
 from ..case import Case
-from .common import VALIDATION_SCHEME, frame_window, read_data, run_steady, scheme_options
+from .common import (VALIDATION_SCHEME, crest_series, frame_window, read_data, run_steady,
+                     scheme_options)
 
 __all__ = ["WEIR_HEIGHT", "CREST_LENGTH", "measured", "experimental_discharge",
            "boundary_layer_error", "approach_level", "default_reach", "upstream_section",
@@ -216,18 +217,6 @@ def weir_tank_case(dx, scheme=WEIR_SCHEME, *, t_end=10.0, output_interval=0.05,
     })
 
 
-def _series(frames, geo, sampler, dx):
-    """Per-frame crest discharge (mid critical section) and upstream head."""
-    t, q, H = [], [], []
-    for f in frames:
-        cs = critical_section([f], geo, sampler, dx, n_sections=1)
-        uh = upstream_head([f], geo, sampler, dx)
-        t.append(f.time)
-        q.append(cs["q"])
-        H.append(uh["H_o"])
-    return {"t": t, "q": q, "H_o": H}
-
-
 def analyse_weir(path, t_from, t_to=math.inf, *, upstream_x=None, series_from=0.0,
                  gauge_diameter=None, n_crest=21):
     """Time-averaged weir hydraulics of the frames of ``path`` with
@@ -256,7 +245,7 @@ def analyse_weir(path, t_from, t_to=math.inf, *, upstream_x=None, series_from=0.
     q, H = cs["q"], uh["H_o"]
     q_exp = experimental_discharge(H) if H > 0 else math.nan
     all_idx = frame_window(path, series_from)
-    series = _series(read_output(path, frames=all_idx).frames, geo, sampler, dx)
+    series = crest_series(read_output(path, frames=all_idx).frames, geo, sampler, dx)
     t = np.array(series["t"])
     w = t >= t_from - 1e-9
     qs, Hs = np.array(series["q"])[w], np.array(series["H_o"])[w]
@@ -327,13 +316,9 @@ def analyse_draining_tank(path, t_from=1.0, window=0.5):
     out = read_output(path, frames=idx)
     sampler = Sampler(out.h, out.mass, out.rho0, out.kernel)
     geo = out.geometry
-    series = _series(out.frames, geo, sampler, out.dx)
+    series = crest_series(out.frames, geo, sampler, out.dx)
     t, q, H = (np.array(series[k]) for k in ("t", "q", "H_o"))
-    # the water stored upstream of the section q is read at (mid crest, as in _series):
-    # its rate of fall is a second, independent measure of the discharge
-    x_section = geo.crest_x_upstream + 0.5 * geo.crest_length
-    stored = np.array([float(np.sum(out.mass / f.rho[(f.kind == 0) & (f.x < x_section)]))
-                       for f in out.frames])
+    stored = np.array(series["stored"])
     H_meas = measured()[0]
     windows = []
     for b in np.unique(np.floor((t - t_from) / window + 1e-9)):

@@ -16,12 +16,11 @@ run found the inception point 40-73 % too close to the crest.
 
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass
-from importlib import resources
 
 from .. import hydraulics as hy
+from ..datasets import read_table
 
 __all__ = ["ExpectedFlow", "expected_flow", "read_evidence", "resolution_advice",
            "resolution_warnings", "EVIDENCE_BAND", "FEW_ACROSS_INCEPTION"]
@@ -99,13 +98,7 @@ def expected_flow(case) -> ExpectedFlow | None:
 def read_evidence() -> list[dict]:
     """The validation runs of ``data/resolution_evidence.csv``: ``experiment``, ``session``
     and ``source`` as text, the other columns as floats (NaN where empty)."""
-    text = resources.files("sphillway").joinpath("data/resolution_evidence.csv").read_text()
-    rows = csv.DictReader(line for line in text.splitlines() if not line.startswith("#"))
-    out = []
-    for r in rows:
-        out.append({k: (v if k in ("experiment", "source", "session")
-                        else (float(v) if v != "" else math.nan)) for k, v in r.items()})
-    return out
+    return read_table("resolution_evidence.csv", text=("experiment", "source", "session"))
 
 
 def _matching(rows, column, n):

@@ -34,10 +34,12 @@ from ..analysis import (Sampler, critical_section, read_output, step_edge_analys
                         upstream_head)
 from ..case import Case
 from ..open_boundaries import head_from_discharge
-from .common import VALIDATION_SCHEME, frame_window, read_data, run_steady, scheme_options
+from .common import (VALIDATION_SCHEME, crest_series, frame_window, read_data, run_steady,
+                     scheme_options)
 
 __all__ = ["SPILLWAY_HEIGHT", "H_S", "L_S", "THETA", "measured", "spillway_case",
-           "analyse_spillway", "run_spillway", "STEADY_DEFAULTS"]
+           "analyse_spillway", "run_spillway", "STEADY_DEFAULTS", "TANK_DEFAULTS",
+           "spillway_tank_case", "analyse_spillway_tank"]
 
 SPILLWAY_HEIGHT = 0.5  # m (crest elevation above the floor)
 H_S, L_S = 0.05, 0.10  # step height and length (m)
@@ -91,6 +93,34 @@ def spillway_case(q, dx, scheme=VALIDATION_SCHEME, *, control=None, t_end=None,
                      **({"initial_flow": True} if initial_flow else {}),
                      "apron_length": apron_length or d["apron_length"],
                      **(geometry or {})},
+        "particles": {"dx": dx, **opts["particles"]},
+        "physics": {"coef_c": coef_c, **opts["physics"], **(physics or {})},
+        "run": {"t_end": t_end or d["t_end"],
+                "output_interval": output_interval or d["output_interval"],
+                "threads": threads},
+        "output": {"path": str(path)},
+    })
+
+
+#: the study's set-up (SPEC §2): a 7.5 m tank filled at rest to 0.175 m above the crest, 15 s
+TANK_DEFAULTS = {"t_end": 15.0, "output_interval": 0.05, "apron_length": 0.1}
+
+
+def spillway_tank_case(dx, scheme=VALIDATION_SCHEME, *, t_end=None, output_interval=None,
+                       coef_c=10.0, threads=0, path="spillway_tank.h5",
+                       physics=None, geometry=None) -> Case:
+    """The 2013 study's set-up: the preset's 7.5 m tank filled at rest to 0.175 m above the
+    crest, draining over the spillway for ``t_end`` s (default 15 s, the study's).  The
+    discharge falls as the tank drains (from about 0.12 to 0.05 m²/s), sweeping the four
+    measured ones; read it in windows with :func:`analyse_spillway_tank`.  The apron is the
+    steady runs' (0.1 m); ``coef_c`` and the scheme as :func:`spillway_case`; ``geometry``,
+    more ``[geometry]`` keys of the preset (e.g. a shorter ``tank_length`` for a quick run)."""
+    opts = scheme_options(scheme)
+    d = TANK_DEFAULTS
+    return Case.from_dict({
+        "case": {"kind": "meireles_matos_2009",
+                 "name": "Meireles & Matos spillway, draining tank"},
+        "geometry": {"apron_length": d["apron_length"], **(geometry or {})},
         "particles": {"dx": dx, **opts["particles"]},
         "physics": {"coef_c": coef_c, **opts["physics"], **(physics or {})},
         "run": {"t_end": t_end or d["t_end"],
@@ -184,6 +214,63 @@ def analyse_spillway(path, t_from, t_to=math.inf, q_ref=None, *, tolerance=None,
         "critical_section": cs, "upstream_head": uh,
     }
     return res
+
+
+def analyse_spillway_tank(path, t_from=2.0, window=1.0):
+    """Quasi-steady readings of a draining-tank run (:func:`spillway_tank_case`, the study's
+    set-up): consecutive windows of ``window`` s from ``t_from`` (s), each analysed as a
+    steady run (:func:`analyse_spillway` with the window's own crest discharge as ``q_ref``,
+    no sub-windows), so each window reads its critical depth against ``(q²/g)^(1/3)`` and
+    its inception point against Meireles & Matos's relations at its discharge.
+
+    Returns ``{"path", "dx", "t_from", "window", "series", "windows", "by_discharge"}``:
+    ``series`` per frame from ``t_from`` (:func:`~sphillway.validation.common.crest_series`:
+    ``t, q, H_o, stored``); ``windows`` one dict a window (``t`` mid time, ``t_from``,
+    ``t_to``, ``q``, ``q_change`` (the crest discharge's relative change over the window, a
+    least-squares slope), ``q_storage`` (the fall of the stored water, m²/s), ``q_chute``
+    (mean discharge through the step-edge profiles: the chute still carries the water of a
+    moment earlier), ``H_o``, ``depth_error``, ``L_i``, ``L_i_ref``, ``L_i_error``,
+    ``L_i_eq_error``, ``d_i``, ``d_i_ref``, ``d_i_error``, ``d_i_eq_error``, ``N_mean``,
+    ``A``); ``by_discharge`` for each measured discharge the window whose ``q`` lies nearest
+    to it (``hc_over_hs``, ``q_exp``, ``q_offset`` = q/q_exp - 1, and that window's
+    readings), ``None`` where no window's discharge comes within 10 % of it.  Windows of
+    fewer than three frames are left out.  While the tank drains the discharge falls by
+    about 10 % a second at these heads, so a 1 s window is a mean over a range of flows."""
+    idx = frame_window(path, t_from)
+    if not idx:
+        raise ValueError(f"{path}: no frame after t = {t_from} s")
+    out = read_output(path, frames=idx)
+    geo, dx = out.geometry, out.dx
+    sampler = Sampler(out.h, out.mass, out.rho0, out.kernel)
+    series = crest_series(out.frames, geo, sampler, dx)
+    t, q, stored = (np.array(series[k]) for k in ("t", "q", "stored"))
+    windows = []
+    bins = np.floor((t - t_from) / window + 1e-9)
+    for b in np.unique(bins):
+        sel = bins == b
+        if sel.sum() < 3:
+            continue
+        t0, t1 = float(t[sel][0]), float(t[sel][-1])
+        res = analyse_spillway(path, t0, t1, sub_windows=0)
+        slope_q = float(np.polyfit(t[sel], q[sel], 1)[0])
+        keys = ("q", "H_o", "depth_error", "L_i", "L_i_ref", "L_i_error", "L_i_eq_error",
+                "d_i", "d_i_ref", "d_i_error", "d_i_eq_error", "N_mean", "A")
+        windows.append({"t": float(np.mean(t[sel])), "t_from": t0, "t_to": t1,
+                        **{k: res[k] for k in keys},
+                        "q_change": slope_q * (t1 - t0) / res["q"],
+                        "q_storage": -float(np.polyfit(t[sel], stored[sel], 1)[0]),
+                        "q_chute": float(np.nanmean(res["steps"]["q"]))})
+    by_q = []
+    for row in measured():
+        q_exp = row["q_exp_m2s"]
+        near = min(windows, key=lambda w: abs(w["q"] / q_exp - 1.0), default=None)
+        if near is None or abs(near["q"] / q_exp - 1.0) > 0.10:
+            by_q.append(None)
+            continue
+        by_q.append({"hc_over_hs": row["hc_over_hs"], "q_exp": q_exp,
+                     "q_offset": near["q"] / q_exp - 1.0, **near})
+    return {"path": str(path), "dx": dx, "t_from": t_from, "window": window,
+            "series": series, "windows": windows, "by_discharge": by_q}
 
 
 def run_spillway(q, dx, out_dir, scheme=VALIDATION_SCHEME, *, window=None, log=None, name=None,

@@ -111,8 +111,10 @@ def spillway_tank_case(dx, scheme=VALIDATION_SCHEME, *, t_end=None, output_inter
                        physics=None, geometry=None) -> Case:
     """The 2013 study's set-up: the preset's 7.5 m tank filled at rest to 0.175 m above the
     crest, draining over the spillway for ``t_end`` s (default 15 s, the study's).  The
-    discharge falls as the tank drains (from about 0.12 to 0.05 m²/s), sweeping the four
-    measured ones; read it in windows with :func:`analyse_spillway_tank`.  The apron is the
+    discharge falls in steps, with the tank's seiche (about 6 s to the far wall and back):
+    at dx = 0.01 m near 0.085 m²/s over 2-5 s, a fall to 0.04 m²/s by 7.5 s, near that to
+    11.5 s, 0.02 m²/s by 15 s (docs/validation.md); read it in windows with
+    :func:`analyse_spillway_tank`.  The apron is the
     steady runs' (0.1 m); ``coef_c`` and the scheme as :func:`spillway_case`; ``geometry``,
     more ``[geometry]`` keys of the preset (e.g. a shorter ``tank_length`` for a quick run)."""
     opts = scheme_options(scheme)
@@ -216,7 +218,7 @@ def analyse_spillway(path, t_from, t_to=math.inf, q_ref=None, *, tolerance=None,
     return res
 
 
-def analyse_spillway_tank(path, t_from=2.0, window=1.0):
+def analyse_spillway_tank(path, t_from=2.0, window=1.0, q_tolerance=0.10):
     """Quasi-steady readings of a draining-tank run (:func:`spillway_tank_case`, the study's
     set-up): consecutive windows of ``window`` s from ``t_from`` (s), each analysed as a
     steady run (:func:`analyse_spillway` with the window's own crest discharge as ``q_ref``,
@@ -233,9 +235,10 @@ def analyse_spillway_tank(path, t_from=2.0, window=1.0):
     ``L_i_eq_error``, ``d_i``, ``d_i_ref``, ``d_i_error``, ``d_i_eq_error``, ``N_mean``,
     ``A``); ``by_discharge`` for each measured discharge the window whose ``q`` lies nearest
     to it (``hc_over_hs``, ``q_exp``, ``q_offset`` = q/q_exp - 1, and that window's
-    readings), ``None`` where no window's discharge comes within 10 % of it.  Windows of
-    fewer than three frames are left out.  While the tank drains the discharge falls by
-    about 10 % a second at these heads, so a 1 s window is a mean over a range of flows."""
+    readings), ``None`` where no window's discharge comes within ``q_tolerance`` (relative)
+    of it.  Windows of fewer than three frames are left out.  The tank's discharge falls in
+    steps (:func:`spillway_tank_case`), by 15-40 % within a 1 s window on a fall and by a
+    few per cent on a step's level, so read ``q_change`` beside each window."""
     idx = frame_window(path, t_from)
     if not idx:
         raise ValueError(f"{path}: no frame after t = {t_from} s")
@@ -264,7 +267,7 @@ def analyse_spillway_tank(path, t_from=2.0, window=1.0):
     for row in measured():
         q_exp = row["q_exp_m2s"]
         near = min(windows, key=lambda w: abs(w["q"] / q_exp - 1.0), default=None)
-        if near is None or abs(near["q"] / q_exp - 1.0) > 0.10:
+        if near is None or abs(near["q"] / q_exp - 1.0) > q_tolerance:
             by_q.append(None)
             continue
         by_q.append({"hc_over_hs": row["hc_over_hs"], "q_exp": q_exp,

@@ -56,7 +56,7 @@ def figure(res, steady, path):
     an = res["analysis"]
     win = an["windows"]
     ser = an["series"]
-    fig, (ax_t, ax) = plt.subplots(1, 2, figsize=(13, 4.5))
+    fig, (ax_t, ax) = plt.subplots(1, 2, figsize=(15, 4.5), width_ratios=(1, 1.25))
     ax_t.plot(ser["t"], ser["q"], "-", lw=0.8, color="0.6", label="q, crest flux, per frame")
     t = [w["t"] for w in win]
     ax_t.plot(t, [w["q"] for w in win], "o-", ms=3, label="q, crest flux, window mean")
@@ -96,11 +96,11 @@ def figure(res, steady, path):
     ax.axhline(0.0, color="k", lw=0.8)
     ax.set_xlabel("$h_c/h_s$ of the window's crest discharge")
     ax.set_ylabel("error against the relation at that discharge (%)")
-    level = ("; the wall force's ε(z) follows the tank's level"
+    level = ("\nthe wall force's ε(z) follows the tank's level"
              if res.get("physics", {}).get("still_water_level") == "reservoir" else "")
     ax.set_title(f"Meireles & Matos spillway: draining tank (the study's set-up), "
                  f"dx = {res['dx']:g} m" + level, fontsize=9)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # off the points
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=120)

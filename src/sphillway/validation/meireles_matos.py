@@ -59,6 +59,16 @@ def measured():
     return read_data("meireles_matos_2009.csv")
 
 
+def _numerics(dx, opts, coef_c, physics, t_end, output_interval, threads, path) -> dict:
+    """The ``particles``, ``physics``, ``run`` and ``output`` sections of a spillway case:
+    the scheme's options (``opts``, :func:`~sphillway.validation.common.scheme_options`)
+    with ``coef_c`` and the ``physics`` keys laid over them."""
+    return {"particles": {"dx": dx, **opts["particles"]},
+            "physics": {"coef_c": coef_c, **opts["physics"], **(physics or {})},
+            "run": {"t_end": t_end, "output_interval": output_interval, "threads": threads},
+            "output": {"path": str(path)}}
+
+
 def spillway_case(q, dx, scheme=VALIDATION_SCHEME, *, control=None, t_end=None,
                   output_interval=None, reach_length=None, apron_length=None, level=None,
                   coef_c=10.0, threads=0, path="spillway.h5", physics=None,
@@ -93,12 +103,8 @@ def spillway_case(q, dx, scheme=VALIDATION_SCHEME, *, control=None, t_end=None,
                      **({"initial_flow": True} if initial_flow else {}),
                      "apron_length": apron_length or d["apron_length"],
                      **(geometry or {})},
-        "particles": {"dx": dx, **opts["particles"]},
-        "physics": {"coef_c": coef_c, **opts["physics"], **(physics or {})},
-        "run": {"t_end": t_end or d["t_end"],
-                "output_interval": output_interval or d["output_interval"],
-                "threads": threads},
-        "output": {"path": str(path)},
+        **_numerics(dx, opts, coef_c, physics, t_end or d["t_end"],
+                    output_interval or d["output_interval"], threads, path),
     })
 
 
@@ -114,21 +120,17 @@ def spillway_tank_case(dx, scheme=VALIDATION_SCHEME, *, t_end=None, output_inter
     discharge falls in steps, with the tank's seiche (about 6 s to the far wall and back):
     at dx = 0.01 m near 0.085 m²/s over 2-5 s, a fall to 0.04 m²/s by 7.5 s, near that to
     11.5 s, 0.02 m²/s by 15 s (docs/validation.md); read it in windows with
-    :func:`analyse_spillway_tank`.  The apron is the
-    steady runs' (0.1 m); ``coef_c`` and the scheme as :func:`spillway_case`; ``geometry``,
-    more ``[geometry]`` keys of the preset (e.g. a shorter ``tank_length`` for a quick run)."""
+    :func:`analyse_spillway_tank`.  The apron is the steady runs' (0.1 m); ``coef_c`` and
+    the scheme as :func:`spillway_case`; ``geometry``, more ``[geometry]`` keys of the preset
+    (e.g. a shorter ``tank_length`` for a quick run)."""
     opts = scheme_options(scheme)
     d = TANK_DEFAULTS
     return Case.from_dict({
         "case": {"kind": "meireles_matos_2009",
                  "name": "Meireles & Matos spillway, draining tank"},
         "geometry": {"apron_length": d["apron_length"], **(geometry or {})},
-        "particles": {"dx": dx, **opts["particles"]},
-        "physics": {"coef_c": coef_c, **opts["physics"], **(physics or {})},
-        "run": {"t_end": t_end or d["t_end"],
-                "output_interval": output_interval or d["output_interval"],
-                "threads": threads},
-        "output": {"path": str(path)},
+        **_numerics(dx, opts, coef_c, physics, t_end or d["t_end"],
+                    output_interval or d["output_interval"], threads, path),
     })
 
 

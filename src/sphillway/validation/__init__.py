@@ -13,8 +13,9 @@ inception depth, beside what the validation runs read at that resolution
 """
 
 from .common import DEFAULT_SCHEME, SCHEMES, VALIDATION_SCHEME, run_case, scheme_options
-from . import hager_schwalt, resolution
+from . import hager_schwalt, meireles_matos, resolution
 from .resolution import expected_flow, resolution_advice
 
 __all__ = ["DEFAULT_SCHEME", "SCHEMES", "VALIDATION_SCHEME", "run_case", "scheme_options",
-           "hager_schwalt", "resolution", "expected_flow", "resolution_advice"]
+           "hager_schwalt", "meireles_matos", "resolution", "expected_flow",
+           "resolution_advice"]

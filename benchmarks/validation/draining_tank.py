@@ -35,7 +35,7 @@ import numpy as np
 
 from sphillway.validation import SCHEMES
 from sphillway.validation import hager_schwalt as hs
-from sphillway.validation.common import run_case, write_csv, write_json
+from sphillway.validation.common import remove_run_files, run_case, write_csv, write_json
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -170,8 +170,7 @@ def main(argv=None) -> int:
                 "in_measured_range": w["in_range"]} for w in analysis["windows"]])
     figure(res, steady_errors(out), out / f"{stem}.png")
     if not args.keep:
-        for suffix in (".h5", ".xdmf", ".ckpt.h5"):
-            (runs / f"{stem}{suffix}").unlink(missing_ok=True)
+        remove_run_files(h5)
     print(f"{'t (s)':>6} {'H_o (m)':>8} {'q (m2/s)':>9} {'q stored':>9} {'error':>7}")
     for w in analysis["windows"]:
         flag = "" if w["in_range"] else "  (outside measured heads)"

@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from sphillway.validation import SCHEMES, hager_schwalt as hs
-from sphillway.validation.common import jsonable, write_csv, write_json
+from sphillway.validation.common import jsonable, remove_run_files, write_csv, write_json
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -180,10 +180,7 @@ def main(argv=None):
                    f" ({time.perf_counter() - t0:.0f} s{', FAILED: ' + res['run']['error'] if res['failed'] else ''})")
             print(msg, flush=True)
             if not args.keep:
-                for suffix in (".h5", ".xdmf", ".ckpt.h5"):
-                    p = out / "runs" / f"{res['name']}{suffix}"
-                    if p.exists():
-                        p.unlink()
+                remove_run_files(out / "runs" / f"{res['name']}.h5")
             write_json(jpath, {"results": results})
     results.sort(key=lambda r: (-r["dx"], r["H_o_exp"]))
     write_json(jpath, {"results": results})

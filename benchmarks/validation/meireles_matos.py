@@ -33,7 +33,8 @@ import numpy as np
 from sphillway import hydraulics as hy
 from sphillway.analysis.profiles import inception_point
 from sphillway.validation import SCHEMES, meireles_matos as mm
-from sphillway.validation.common import VALIDATION_SCHEME, jsonable, write_csv, write_json
+from sphillway.validation.common import (VALIDATION_SCHEME, jsonable, remove_run_files, write_csv,
+                                        write_json)
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -184,10 +185,7 @@ def main(argv=None):
                    f"({100 * res['d_i_error']:+.1f} %)" if "q" in res else "no result") +
                   f" ({time.perf_counter() - t0:.0f} s)", flush=True)
             if not args.keep:
-                for suffix in (".h5", ".xdmf", ".ckpt.h5"):
-                    p = out / "runs" / f"{res['name']}{suffix}"
-                    if p.exists():
-                        p.unlink()
+                remove_run_files(out / "runs" / f"{res['name']}.h5")
             write_json(jpath, {"results": results})
     results.sort(key=lambda r: (-r["dx"], r["q_target"]))
     write_json(jpath, {"results": results})

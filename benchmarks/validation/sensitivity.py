@@ -125,6 +125,7 @@ def main(argv=None) -> int:
 
     from sphillway.validation import SCHEMES
     from sphillway.validation import hager_schwalt as hs
+    from sphillway.validation.common import remove_run_files
 
     unknown = [s for s in args.schemes if s not in SCHEMES]
     if unknown:
@@ -148,8 +149,7 @@ def main(argv=None) -> int:
                 kw["t_end"] = args.t_end
             res = hs.run_weir(H, args.dx, runs, scheme, window=args.window, name=name,
                               threads=args.threads, **kw)
-            for suffix in (".h5", ".xdmf", ".ckpt.h5"):  # keep the JSON only
-                (runs / f"{name}{suffix}").unlink(missing_ok=True)
+            remove_run_files(runs / f"{name}.h5")  # keep the JSON only
             results[(H, scheme)] = res
             print(f"H_o = {H:.4f} m  {scheme:28s} {cell(res):>16s}  "
                   f"({res['run']['wall_s']:.0f} s)", flush=True)

@@ -29,7 +29,7 @@ from pathlib import Path
 from sphillway import hydraulics as hy
 from sphillway.validation import SCHEMES
 from sphillway.validation import meireles_matos as mm
-from sphillway.validation.common import run_case, write_csv, write_json
+from sphillway.validation.common import remove_run_files, run_case, write_csv, write_json
 from sphillway.validation.resolution import read_evidence
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -167,8 +167,7 @@ def main(argv=None) -> int:
     steady = steady_rows(args.dx)
     figure(res, steady, out / f"{stem}.png")
     if not args.keep and not args.analyse_only:
-        for suffix in (".h5", ".xdmf", ".ckpt.h5"):
-            (runs / f"{stem}{suffix}").unlink(missing_ok=True)
+        remove_run_files(h5)
 
     print(f"{'t (s)':>6} {'q (m2/s)':>9} {'q stored':>9} {'q chute':>8} {'h_c/h_s':>7} "
           f"{'crit depth':>10} {'L_i':>7} {'L_i d_eq':>8} {'d_i':>7}")

@@ -27,7 +27,7 @@ import numpy as np
 import sphillway
 from sphillway.analysis import read_output
 from sphillway.validation import hager_schwalt as hs
-from sphillway.validation.common import write_json
+from sphillway.validation.common import remove_run_files, write_json
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -80,8 +80,8 @@ def main(argv=None) -> int:
         print(f"{name:>10}: z_swl {r['z_swl']:.3f} m, error {100 * r['error']:+.1f} %, "
               f"water {r['standoff_mm']:.1f} mm off the crest", flush=True)
         if not args.keep:
-            for suffix in (".h5", ".xdmf", ".ckpt.h5", ".json"):
-                h5.with_suffix(suffix).unlink(missing_ok=True)
+            remove_run_files(h5)
+            h5.with_suffix(".json").unlink(missing_ok=True)
     stem = "wall_force_cushion" + (f"_{args.tag}" if args.tag else "")
     write_json(out / f"{stem}.json",
                {"H_o_measured": args.H_o, "dx": args.dx, "runs": rows,

@@ -24,7 +24,7 @@ import time
 from pathlib import Path
 
 from sphillway.validation import hager_schwalt as hs
-from sphillway.validation.common import jsonable, write_csv, write_json
+from sphillway.validation.common import jsonable, remove_run_files, write_csv, write_json
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -68,8 +68,7 @@ def main(argv=None):
                         for k, v in row.items()), flush=True)
         rows = [r for r in rows if (r["dx_m"], r["H_o_exp_m"], r["variant"]) !=
                 (args.dx, args.head, variant)] + [row]
-        for suffix in (".h5", ".xdmf", ".ckpt.h5"):
-            (out / "runs" / f"{name}{suffix}").unlink(missing_ok=True)
+        remove_run_files(out / "runs" / f"{name}.h5")
         write_json(jpath, {"runs": jsonable(rows)})
         write_csv(out / "weir_corner.csv", rows)
     return 0

@@ -157,3 +157,18 @@ def test_write_csv_keeps_every_column_of_ragged_rows(tmp_path):
     assert got == [["variant", "failed", "steps", "q", "L_i"],
                    ["a", "True", "10", "", ""],
                    ["b", "False", "20", "0.0836123", ""]]
+
+
+def test_remove_run_files_deletes_the_output_its_sidecar_and_checkpoint_only(tmp_path):
+    """The benchmarks keep a run's JSON and CSV and drop its HDF5 output, XDMF sidecar and
+    checkpoint; another run's files and the JSON beside it stay, and a missing file is no
+    error (a run that never checkpointed)."""
+    from sphillway.validation.common import remove_run_files
+    names = ["weir.h5", "weir.xdmf", "weir.ckpt.h5", "weir.json", "weir2.h5", "weir2.ckpt.h5"]
+    for n in names:
+        (tmp_path / n).write_text("x")
+    remove_run_files(tmp_path / "weir.h5")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["weir.json", "weir2.ckpt.h5", "weir2.h5"]
+    remove_run_files(tmp_path / "weir.h5")  # nothing left to remove
+    remove_run_files(tmp_path / "weir2.h5")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["weir.json"]

@@ -22,7 +22,8 @@ from ..datasets import read_table
 from ..simulation import Simulation, SimulationError
 
 __all__ = ["SCHEMES", "DEFAULT_SCHEME", "VALIDATION_SCHEME", "scheme_options", "read_data",
-           "run_case", "crest_series", "frame_window", "write_json", "write_csv", "jsonable"]
+           "run_case", "crest_series", "frame_window", "remove_run_files", "write_json", "write_csv",
+           "jsonable"]
 
 #: Named numerical schemes: ``particles`` and ``physics`` options laid over the defaults
 #: (SPEC §1).  ``study`` is the 2013 study's final choice (kernel correction + Riemann
@@ -226,6 +227,18 @@ def frame_window(path, t_from, t_to=math.inf):
         names = sorted(f["frames"].keys())
         times = [float(f["frames"][n].attrs["time"]) for n in names]
     return [i for i, t in enumerate(times) if t_from - 1e-9 <= t <= t_to + 1e-9]
+
+
+def remove_run_files(path) -> None:
+    """Delete a run's output file ``OUT.h5``, its XDMF sidecar ``OUT.xdmf`` and its checkpoint
+    ``OUT.ckpt.h5``, where they exist: a benchmark that keeps only its JSON and CSV (a run at
+    dx = 0.005 m writes a few hundred MB)."""
+    from ..checkpoint import checkpoint_path
+    from ..io import xdmf_path
+
+    path = Path(path)
+    for p in (path, xdmf_path(path), checkpoint_path(path)):
+        p.unlink(missing_ok=True)
 
 
 def write_json(path, data) -> Path:

@@ -20,6 +20,10 @@ from sphillway.validation.common import run_case
 
 pytestmark = pytest.mark.slow
 
+#: the nearest-window tolerance the analysis is given (relative discharge), and that the
+#: brute-force check below applies
+Q_TOLERANCE = 0.10
+
 
 @pytest.fixture(scope="module")
 def tank(tmp_path_factory):
@@ -27,7 +31,8 @@ def tank(tmp_path_factory):
     case = mm.spillway_tank_case(0.0165, t_end=2.5, threads=2, path=h5,
                                  geometry={"tank_length": 2.0})
     run = run_case(case, h5)
-    return run, mm.analyse_spillway_tank(h5, t_from=1.0, window=0.5)
+    return run, mm.analyse_spillway_tank(h5, t_from=1.0, window=0.5,
+                                          q_tolerance=Q_TOLERANCE)
 
 
 def test_spillway_tank_runs_and_drains(tank):
@@ -66,7 +71,7 @@ def test_window_references_and_nearest_discharge(tank):
             assert x["L_i_error"] == pytest.approx(x["L_i"] / ref - 1.0, rel=1e-12)
     for row, pick in zip(mm.measured(), res["by_discharge"]):
         best = min(res["windows"], key=lambda x: abs(x["q"] / row["q_exp_m2s"] - 1.0))
-        if abs(best["q"] / row["q_exp_m2s"] - 1.0) > 0.10:
+        if abs(best["q"] / row["q_exp_m2s"] - 1.0) > Q_TOLERANCE:
             assert pick is None
         else:
             assert pick["t"] == best["t"] and pick["hc_over_hs"] == row["hc_over_hs"]

@@ -87,6 +87,20 @@ def test_inception_point_of_sub_windows(runs_01):
     assert all(math.isfinite(v) for v in r["L_i_error_windows"])
 
 
+def test_clear_water_depth_against_the_relation_recomputed(runs_01):
+    """``d_eq_error_max``: the equivalent clear-water depth against Meireles & Matos's
+    ``d/d_i = 0.971 + 0.891 exp(-3.41 L/L_i)`` (reference ``L_i``, ``d_i``), recomputed edge by
+    edge from the step table over ``L ≤ L_i_ref`` (at dx = 0.01 m five to eight edges)."""
+    r = runs_01[1.74]
+    worst, n = 0.0, 0
+    for L, d_eq in zip(r["steps"]["L"], r["steps"]["d_eq"]):
+        if L <= r["L_i_ref"]:
+            ref = r["d_i_ref"] * (0.971 + 0.891 * math.exp(-3.41 * L / r["L_i_ref"]))
+            worst, n = max(worst, abs(d_eq / ref - 1.0)), n + 1
+    assert n >= 5
+    assert r["d_eq_error_max"] == pytest.approx(worst, rel=1e-9)
+
+
 @pytest.mark.parametrize("hc_hs", HC_HS)
 def test_spillway_dx_01_critical_depth_within_5_percent(runs_01, hc_hs):
     """dx = 0.01 m: the depth at the critical section (between ½ and ⅔ of the crest, Froude

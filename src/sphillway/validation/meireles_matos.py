@@ -153,7 +153,11 @@ def analyse_spillway(path, t_from, t_to=math.inf, q_ref=None, *, tolerance=None,
     ``d_i_error``; ``d_ratio``, ``d_ratio_ref`` (``d/d_i`` at the edges upstream of the
     inception point, simulated and from the relation with the simulated ``L_i``) and
     ``d_error_max`` (the largest ``|d/d_ref - 1|`` there, ``d_ref`` from the relation with
-    the reference ``L_i``, ``d_i``); ``N`` (per edge up to inception) and ``N_mean``;
+    the reference ``L_i``, ``d_i``); ``d_eq_error_max``, the same on the equivalent
+    clear-water depth ``d_eq = ∫ c dy`` (the air-water literature's ``∫ (1 - C) dy``) over the
+    edges upstream of the measured inception point (``L ≤ L_i_ref``, the reach the relation
+    was fitted on), so that it does not shrink with a short simulated ``L_i``;
+    ``N`` (per edge up to inception) and ``N_mean``;
     ``A``, ``A_r``; ``L_i_error_windows``, ``d_i_error_windows``: the same errors from each of
     ``sub_windows`` consecutive, equal parts of the frames (none if 0).  ``L_i_eq``, ``d_i_eq``
     with ``L_i_eq_error``, ``d_i_eq_error`` and ``L_i_eq_error_windows``: the inception point
@@ -180,6 +184,8 @@ def analyse_spillway(path, t_from, t_to=math.inf, q_ref=None, *, tolerance=None,
     up = L <= (L_i if math.isfinite(L_i) else L[-1]) + 1e-12
     d_ref = d_i_ref * hy.depth_ratio_meireles_matos_2009(L, L_i_ref)
     d_err = np.abs(d / d_ref - 1.0)
+    d_eq_err = np.abs(np.array(steps["d_eq"], dtype=float) / d_ref - 1.0)
+    up_ref = (L <= L_i_ref + 1e-12) & np.isfinite(d_eq_err)
     N = np.array(steps["N"])
 
     def rel(v, ref):
@@ -210,6 +216,7 @@ def analyse_spillway(path, t_from, t_to=math.inf, q_ref=None, *, tolerance=None,
         "d_i_eq_error": rel(steps["d_i_eq"], d_i_ref),
         "L_i_eq_error_windows": li_eq_win,
         "d_ref": d_ref.tolist(), "d_error_max": float(np.max(d_err[up])) if up.any() else math.nan,
+        "d_eq_error_max": float(np.max(d_eq_err[up_ref])) if up_ref.any() else math.nan,
         "d_ratio": (d / d_i).tolist() if math.isfinite(d_i) else [math.nan] * d.size,
         "N": N.tolist(),
         "N_mean": float(np.nanmean(N[up])) if np.isfinite(N[up]).any() else math.nan,

@@ -231,8 +231,8 @@ def frame_window(path, t_from, t_to=math.inf):
 
 def remove_run_files(path) -> None:
     """Delete a run's output file ``OUT.h5``, its XDMF sidecar ``OUT.xdmf`` and its checkpoint
-    ``OUT.ckpt.h5``, where they exist: a benchmark that keeps only its JSON and CSV (a run at
-    dx = 0.005 m writes a few hundred MB)."""
+    ``OUT.ckpt.h5``, where they exist.  For the benchmarks that keep only a run's JSON and CSV
+    (the output of a run at dx = 0.005 m is a few hundred MB)."""
     from ..checkpoint import checkpoint_path
     from ..io import xdmf_path
 

@@ -65,16 +65,13 @@ def readings(paths):
             row = {"file": Path(path).name, "run": k, "dx_m": dx,
                    "hc_over_hs": round(hy.critical_depth(run["q_ref"]) / mm.H_S, 3),
                    "variant": run.get("variant", "")}
-            L = col("L")
-            d_i_ref = run.get("d_i_ref")
-            d_ref = (d_i_ref * hy.depth_ratio_meireles_matos_2009(L, L_ref)
-                     if d_i_ref is not None else np.full(L.size, math.nan))
+            L, d_i_ref = col("L"), run.get("d_i_ref")
             for label, name in DEPTHS.items():
                 L_i, _ = inception_point(L, col(name), col("delta"), dx)
                 row[f"L_i_{label}_error_pct"] = 100 * (L_i / L_ref - 1)
-            for label, name in DEPTHS.items():
-                err = (col(name) / d_ref - 1.0)[L <= L_ref + 1e-12]
-                err = err[np.isfinite(err)]
+            for label, name in DEPTHS.items():  # after the L_i columns, as in the CSV
+                err = (mm.clear_water_depth_errors(L, col(name), L_ref, d_i_ref)
+                       if d_i_ref is not None else np.array([]))
                 row[f"d_L_{label}_error_max_pct"] = (100 * float(np.max(np.abs(err)))
                                                      if err.size else math.nan)
                 row[f"d_L_{label}_error_mean_pct"] = (100 * float(np.mean(err))

@@ -38,7 +38,7 @@ from .common import (VALIDATION_SCHEME, crest_series, frame_window, read_data, r
                      scheme_options)
 
 __all__ = ["SPILLWAY_HEIGHT", "H_S", "L_S", "THETA", "measured", "spillway_case",
-           "analyse_spillway", "run_spillway", "STEADY_DEFAULTS", "TANK_DEFAULTS",
+           "analyse_spillway", "clear_water_depth_errors", "run_spillway", "STEADY_DEFAULTS", "TANK_DEFAULTS",
            "spillway_tank_case", "analyse_spillway_tank"]
 
 SPILLWAY_HEIGHT = 0.5  # m (crest elevation above the floor)
@@ -139,6 +139,18 @@ def spillway_tank_case(dx, scheme=VALIDATION_SCHEME, *, t_end=None, output_inter
 INCEPTION_SUB_WINDOWS = 3
 
 
+def clear_water_depth_errors(L, depth, L_i_ref, d_i_ref):
+    """``depth/d_ref - 1`` at the step edges upstream of the measured inception point
+    (``L ≤ L_i_ref``, the reach Meireles & Matos fitted ``d/d_i = 0.971 + 0.891 exp(-3.41
+    L/L_i)`` on), ``d_ref`` from that relation with the reference ``L_i_ref``, ``d_i_ref``
+    (m); ``L`` (m) and ``depth`` (m) one entry per edge.  Edges whose depth is not finite
+    are left out."""
+    L, depth = np.asarray(L, dtype=float), np.asarray(depth, dtype=float)
+    d_ref = d_i_ref * hy.depth_ratio_meireles_matos_2009(L, L_i_ref)
+    err = (depth / d_ref - 1.0)[L <= L_i_ref + 1e-12]
+    return err[np.isfinite(err)]
+
+
 def analyse_spillway(path, t_from, t_to=math.inf, q_ref=None, *, tolerance=None,
                      sub_windows=INCEPTION_SUB_WINDOWS):
     """Time-averaged spillway hydraulics of the frames with ``t_from <= t <= t_to`` (s).
@@ -184,8 +196,7 @@ def analyse_spillway(path, t_from, t_to=math.inf, q_ref=None, *, tolerance=None,
     up = L <= (L_i if math.isfinite(L_i) else L[-1]) + 1e-12
     d_ref = d_i_ref * hy.depth_ratio_meireles_matos_2009(L, L_i_ref)
     d_err = np.abs(d / d_ref - 1.0)
-    d_eq_err = np.abs(np.array(steps["d_eq"], dtype=float) / d_ref - 1.0)
-    up_ref = (L <= L_i_ref + 1e-12) & np.isfinite(d_eq_err)
+    d_eq_err = np.abs(clear_water_depth_errors(L, steps["d_eq"], L_i_ref, d_i_ref))
     N = np.array(steps["N"])
 
     def rel(v, ref):
@@ -216,7 +227,7 @@ def analyse_spillway(path, t_from, t_to=math.inf, q_ref=None, *, tolerance=None,
         "d_i_eq_error": rel(steps["d_i_eq"], d_i_ref),
         "L_i_eq_error_windows": li_eq_win,
         "d_ref": d_ref.tolist(), "d_error_max": float(np.max(d_err[up])) if up.any() else math.nan,
-        "d_eq_error_max": float(np.max(d_eq_err[up_ref])) if up_ref.any() else math.nan,
+        "d_eq_error_max": float(np.max(d_eq_err)) if d_eq_err.size else math.nan,
         "d_ratio": (d / d_i).tolist() if math.isfinite(d_i) else [math.nan] * d.size,
         "N": N.tolist(),
         "N_mean": float(np.nanmean(N[up])) if np.isfinite(N[up]).any() else math.nan,
